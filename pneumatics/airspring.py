@@ -1,0 +1,179 @@
+"""Airspring: a variable-volume pneumatic chamber (capacitive element) with a height-dependent effective area.
+
+Chamber (seed eq. 1-15), written in the conservative states m (kg) and U = m cv T (J):
+    dm/dt = sum(mdot_in)
+    dU/dt = sum(mdot_in h_in) - p dV/dt + kS (T_ext - T)          (eq. 4-6; h_in = cp T_upstream)
+    p = (gamma - 1) U / V,   T = U / (m cv)
+which is eq. 3 and eq. 15 rearranged (eq. 15 is dT/dt of the same balance). kS = k_as S_as = 2 W/K (seed §4.2.4).
+
+Force (eq. 16): F = (p - p_atm) A_e(h) + F_d(h, hdot), positive pushing frame and axle apart.
+F_d is the end stop: a stiff spring-damper below the bump-stop height and above the rebound limit, acting only
+in compression of the stop (it never pulls).
+
+A_e(h) and V(h) are the seed's fits with h in inches, A_e in in^2, V in in^3:
+  tractor, Volvo 556-24-3-110:  A_e = -0.1263 h^3 + 4.8003 h^2 - 60.7041 h + 323.9090        (eq. 43)
+                                V   = -1.2077 h^2 + 99.5938 h - 241.0951                     (eq. 44)
+      fitted to Table 4-1 (7.6-16.5 in; the internal bumper is touched at 7.6 in).
+  trailer, Goodyear 1R12-095:   A_e = 0.0253 h^4 - 1.0713 h^3 + 15.326 h^2 - 93.6909 h + 283.1704   (Fig. A-1)
+                                V   = -0.2159 h^2 + 72.4868 h - 61.6213                             (Fig. A-2)
+The polynomials are valid only inside [h_min, h_max]; outside, the end stop must hold the spring (the polynomials
+are then evaluated at the nearest limit, i.e. the volume stops changing), otherwise the step reports an error.
+
+A_e and dV/dh are fitted separately, so the mechanical work (p - p_atm) A_e dh and the gas work (p - p_atm) dV
+differ: at the tractor design height (11 in) A_e = 68.9 in^2 against dV/dh = 73.0 in^2 (-5.6 %); at the trailer
+design height (8 in) 69.6 against 69.0 in^2 (+0.9 %). The gas energy balance is exact in the model; this mismatch
+is the fit's, reported and not corrected.
+"""
+from dataclasses import dataclass, field
+
+import numba as nb
+import numpy as np
+
+from .units import IN, IN2, IN3
+from .validate import require_finite, require_nonnegative, require_positive
+
+NCOEF = 5  # polynomials up to degree 4, coefficients highest power first
+
+
+@dataclass(frozen=True)
+class AirspringType:
+    name: str
+    area_coeffs_in: tuple      # A_e(h) in in^2, h in in, highest power first
+    volume_coeffs_in: tuple    # V(h) in in^3, h in in, highest power first
+    h_min: float               # m, lower end of the polynomials' validity
+    h_max: float               # m, upper end
+    design_height: float       # m
+    bump_height: float         # m, bump-stop contact (<= h_min is typical)
+    rebound_height: float      # m, rebound limit
+    stop_stiffness: float = 2.0e6   # N/m
+    stop_damping: float = 2.0e4     # N s/m
+    kS: float = 2.0                 # W/K, seed §4.2.4
+    provenance: dict = field(default_factory=dict, compare=False)
+
+    def __post_init__(self):
+        for nm in ("h_min", "h_max", "design_height", "bump_height", "rebound_height", "stop_stiffness"):
+            require_positive(f"airspring[{self.name}].{nm}", getattr(self, nm))
+        require_nonnegative(f"airspring[{self.name}].stop_damping", self.stop_damping)
+        require_nonnegative(f"airspring[{self.name}].kS", self.kS, "W/K")
+        if not self.h_min < self.h_max:
+            raise ValueError(f"airspring[{self.name}]: h_min = {self.h_min:g} m must be below h_max = {self.h_max:g} m")
+        if not self.h_min <= self.design_height <= self.h_max:
+            raise ValueError(f"airspring[{self.name}].design_height = {self.design_height:g} m is out of range: "
+                             f"valid range is [{self.h_min:g}, {self.h_max:g}] m")
+        for nm in ("area_coeffs_in", "volume_coeffs_in"):
+            c = getattr(self, nm)
+            if len(c) > NCOEF:
+                raise ValueError(f"airspring[{self.name}].{nm} has degree {len(c)-1}: at most {NCOEF-1} is supported")
+            for v in c:
+                require_finite(f"airspring[{self.name}].{nm}", v)
+        hs = np.linspace(self.h_min, self.h_max, 201)
+        a = np.array([area(self.coeffs(), h) for h in hs])
+        v = np.array([volume(self.coeffs(), h) for h in hs])
+        if np.any(a <= 0) or np.any(v <= 0):
+            raise ValueError(f"airspring[{self.name}]: effective area or volume is not positive over "
+                             f"[{self.h_min:g}, {self.h_max:g}] m; narrow the validity range")
+
+    def coeffs(self):
+        """(area, volume) coefficient rows, padded to NCOEF, in the inch units of the fits."""
+        out = np.zeros((2, NCOEF))
+        for row, c in enumerate((self.area_coeffs_in, self.volume_coeffs_in)):
+            out[row, NCOEF - len(c):] = c
+        return out
+
+    def check_height(self, name, h):
+        """Raise if h lies outside the polynomials' range and no end stop holds it there."""
+        h = require_finite(name, h)
+        held_below = self.bump_height >= self.h_min      # the bump stop acts over all h < h_min
+        held_above = self.rebound_height <= self.h_max   # the rebound stop acts over all h > h_max
+        if (h < self.h_min and not held_below) or (h > self.h_max and not held_above):
+            raise ValueError(f"{name} = {h:g} m is out of range for airspring {self.name}: the A_e/V polynomials are "
+                             f"valid on [{self.h_min:g}, {self.h_max:g}] m and no end stop holds it there")
+        return h
+
+
+@nb.njit(cache=True, inline="always")
+def _horner(c, x):
+    y = 0.0
+    for k in range(c.shape[0]):
+        y = y * x + c[k]
+    return y
+
+
+@nb.njit(cache=True, inline="always")
+def _horner_d(c, x):
+    n = c.shape[0]
+    y = 0.0
+    for k in range(n - 1):
+        y = y * x + c[k] * (n - 1 - k)
+    return y
+
+
+@nb.njit(cache=True)
+def area(coeffs, h):
+    """Effective area A_e(h) in m^2 (coeffs: AirspringType.coeffs(); h in m)."""
+    return IN2 * _horner(coeffs[0], h / IN)
+
+
+@nb.njit(cache=True)
+def volume(coeffs, h):
+    """Volume V(h) in m^3."""
+    return IN3 * _horner(coeffs[1], h / IN)
+
+
+@nb.njit(cache=True)
+def dvolume_dh(coeffs, h):
+    """dV/dh in m^2."""
+    return IN2 * _horner_d(coeffs[1], h / IN)
+
+
+@nb.njit(cache=True)
+def end_stop_force(h, hdot, bump, rebound, k, c):
+    """End-stop force (N): pushes apart below `bump`, pulls together above `rebound`, never sticks."""
+    if h < bump:
+        f = k * (bump - h) - c * hdot
+        return f if f > 0.0 else 0.0
+    if h > rebound:
+        f = -k * (h - rebound) - c * hdot
+        return f if f < 0.0 else 0.0
+    return 0.0
+
+
+_STOP_PROV = ("assumed: stiff rubber stop, 2e6 N/m and 2e4 N s/m (seed §4.2.1 only says 'stiff spring and stiff "
+              "damper'); ~15 mm of stop compression carries a full axle-end load")
+
+TRACTOR_AIRSPRING = AirspringType(
+    name="volvo_556_24_3_110",
+    area_coeffs_in=(-0.1263, 4.8003, -60.7041, 323.9090),
+    volume_coeffs_in=(-1.2077, 99.5938, -241.0951),
+    h_min=7.6 * IN, h_max=16.5 * IN,
+    design_height=11.0 * IN,
+    bump_height=7.6 * IN, rebound_height=16.5 * IN,
+    provenance={
+        "area_coeffs_in": "seed eq. 43", "volume_coeffs_in": "seed eq. 44",
+        "h_min": "seed Table 4-1 (bumper touched at 7.6 in)", "h_max": "seed Table 4-1 (16.5 in)",
+        "design_height": "seed Table C-2 (11 in)", "bump_height": "seed §4.2.2 (bumper at 7.6 in)",
+        "rebound_height": "assumed: top of the measured range, Table 4-1",
+        "stop_stiffness": _STOP_PROV, "stop_damping": _STOP_PROV, "kS": "seed §4.2.4 (2 W/K)",
+    },
+)
+
+TRAILER_AIRSPRING = AirspringType(
+    name="goodyear_1r12_095",
+    area_coeffs_in=(0.0253, -1.0713, 15.326, -93.6909, 283.1704),
+    volume_coeffs_in=(-0.2159, 72.4868, -61.6213),
+    h_min=5.0 * IN, h_max=12.0 * IN,
+    design_height=8.0 * IN,
+    bump_height=5.0 * IN, rebound_height=12.0 * IN,
+    provenance={
+        "area_coeffs_in": "seed Figure A-1 fit", "volume_coeffs_in": "seed Figure A-2 fit",
+        "h_min": "assumed: the seed gives no range; below 5 in a 1R12 rolling lobe is near its bumper",
+        "h_max": "assumed: above 12 in the Fig. A-1 quartic falls steeply (A_e 39 in^2 at 12 in, 0 at 14.5 in), "
+                 "i.e. the lobe has left the piston; the fit is not trusted beyond",
+        "design_height": "seed Appendix A / Table C-2 (8 in)",
+        "bump_height": "assumed = h_min", "rebound_height": "assumed = h_max",
+        "stop_stiffness": _STOP_PROV, "stop_damping": _STOP_PROV,
+        "kS": "assumed = tractor value, seed §4.2.4 (no trailer measurement)",
+    },
+)
+
+AIRSPRING_TYPES = {t.name: t for t in (TRACTOR_AIRSPRING, TRAILER_AIRSPRING)}

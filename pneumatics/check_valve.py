@@ -1,0 +1,26 @@
+"""Check valve (seed eq. 30): an orifice with Perry's Cq (eq. 26-28) that opens only for forward pressure difference.
+
+    A_eff = A * s((p_a - p_b - p_crack) / dp_open),  s(z) = 0 for z <= 0,  3z^2 - 2z^3 for 0 < z < 1,  1 for z >= 1
+
+The seed switches the area on at p_a - p_b = p_crack (eq. 30) and adds a 0.0004 hysteresis in AMESim to avoid
+chattering (§4.3.3); here the opening is the C1 ramp s over dp_open instead, so Newton sees no jump. For
+p_a - p_b <= p_crack the flow is exactly zero: no reverse flow ever passes.
+Defaults: A = 100 mm^2 (0.155 in^2, seed Table C-2), p_crack = 0 (seed §3.2.2), dp_open = 1 kPa (assumed: about
+0.15 psi, small against the 350-830 kPa working pressures, wide enough to keep the Jacobian bounded).
+"""
+import numba as nb
+
+CHECK_AREA = 100e-6     # m^2, seed Table C-2
+CHECK_CRACK = 0.0       # Pa, seed §3.2.2
+CHECK_OPENING = 1000.0  # Pa, assumed (see docstring)
+
+
+@nb.njit(cache=True)
+def opening_fraction(dp_forward, p_crack, dp_open):
+    """Fraction of the check valve's area that is open at forward pressure difference dp_forward = p_a - p_b."""
+    z = (dp_forward - p_crack) / dp_open
+    if z <= 0.0:
+        return 0.0
+    if z >= 1.0:
+        return 1.0
+    return z * z * (3.0 - 2.0 * z)

@@ -1,0 +1,289 @@
+"""Plumbing layouts as data: volumes (nodes) and the restrictions between them (elements).
+
+A Layout names its nodes (airsprings, chambers such as valve ports and tees, boundaries such as the tank and the
+atmosphere) and its elements (pipes, orifices, check valves, leveling valves, leaks, mass sources). network.py
+compiles any Layout into the flat arrays of the solver, so a new layout never needs solver code.
+
+The two per-unit layouts of the seed (§6.1.4, Figure 6-4, Table C-2):
+  * "oe": one leveling valve (Barksdale 52321) on the left frame rail sensing the left side; its delivery port
+    tees into one loop of 6 mm pipe joining all four airsprings: valve -> left front, valve -> left rear,
+    left front -> right front, left rear -> right rear, right front -> right rear.
+  * "balanced": one leveling valve (Hadley 500) per side sensing its own side; equal-length 10.16 mm pipes from the
+    tank to each valve and from each valve to its two airsprings; no left-right connection.
+Each unit has an ideal tank (120 psig, Table C-2) feeding every supply line through a check valve at the tank
+port (seed §4.3.3). In the balanced layout each side has its own check valve and supply line, so the sides meet
+only at the ideal tank and are independent sub-networks (a leak or failure on one side's supply stays there).
+
+Pipe lengths are not in the seed; they follow the Table C-1 geometry (see PIPE_GEOMETRY) with the routing
+allowances stated there.
+"""
+import copy
+from dataclasses import dataclass, field, replace
+
+from .airspring import TRACTOR_AIRSPRING, TRAILER_AIRSPRING, AirspringType
+from .check_valve import CHECK_AREA, CHECK_CRACK, CHECK_OPENING
+from .leveling_valve import BARKSDALE_52321, HADLEY_500, ValveType
+from .orifice import CQ_CONSTANT, CQ_PERRY, ISO6358
+from .units import IN, IN2, PSI
+from .validate import require_choice, require_nonnegative, require_positive, require_range
+
+ROUGHNESS = 3e-6                 # m, nylon tube, seed §4.4.1 / Table C-2
+BORE = {"oe": 0.006, "balanced": 0.01016}   # m, seed Table B-2 / C-2
+TANK_GAUGE = 120.0 * PSI         # Pa gauge, seed Table C-2
+PORT_VOLUME = 5e-6               # m^3, assumed: internal passage of a valve port or tee fitting (5 cm^3)
+LEAK_AREA = 0.00775 * IN2        # m^2, seed §7.3.2 rupture area
+BENT_ROD_OFFSET = -0.8 * IN      # m, seed §7.3.1: rod shortened by 0.8 in; the valve then reads extension
+                                 # (it exhausts and the side settles low, as the seed's inclination to the
+                                 # affected side in straight driving shows)
+UNITS = ("tractor", "trailer")
+SIDES = ("left", "right")
+LAYOUT_KINDS = ("oe", "balanced")
+
+# Pipe lengths (m) from Table C-1 geometry plus routing allowances (assumed; the seed gives none).
+#  tractor: drive axles 4.724 / 6.039 m behind the steer axle (tandem spread 1.315 m), airsprings 0.762 m apart;
+#           reservoir under the cab ~3.0 m behind the steer axle, valves on the rails at mid-tandem (5.38 m).
+#  trailer: axles 12.65 / 13.869 m behind the kingpin (spread 1.219 m), airsprings 1.0 m apart; reservoir on
+#           the slider, valves at mid-tandem.
+PIPE_GEOMETRY = {
+    "tractor": {
+        "supply_oe": 2.7,        # tank -> left valve along the left rail: 2.38 m + 0.3 m drops
+        "supply_balanced": 3.2,  # each side; right side 2.38 m + 0.86 m rail crossing, left coiled to equal it
+        "valve_to_spring": 0.85,  # half the tandem spread 0.66 m + 0.2 m drop/offset
+        "cross": 1.06,            # left <-> right airspring: 0.762 m + 2 x 0.15 m risers
+        "right_front_rear": 1.6,  # 1.315 m + 0.3 m risers
+    },
+    "trailer": {
+        "supply_oe": 1.5,
+        "supply_balanced": 2.0,
+        "valve_to_spring": 0.85,  # 0.61 m + 0.24 m
+        "cross": 1.3,             # 1.0 m + 2 x 0.15 m
+        "right_front_rear": 1.5,  # 1.219 m + 0.3 m
+    },
+}
+VALVE_FOR = {"oe": BARKSDALE_52321, "balanced": HADLEY_500}
+SPRING_FOR = {"tractor": TRACTOR_AIRSPRING, "trailer": TRAILER_AIRSPRING}
+
+
+@dataclass
+class Chamber:
+    name: str
+    volume: float = PORT_VOLUME      # m^3 of its own; pipes add their end volumes at compile time
+    kS: float = 0.0                  # W/K
+
+
+@dataclass
+class Airspring:
+    name: str
+    type: AirspringType
+    extra_volume: float = 0.0        # m^3 fixed volume added to the bellows (e.g. an auxiliary reservoir)
+
+
+@dataclass
+class Boundary:
+    name: str
+    p: float                          # Pa absolute
+    T: float = 293.15                 # K
+
+
+@dataclass
+class Pipe:
+    a: str
+    b: str
+    D: float
+    L: float
+    segments: int = 1
+    roughness: float = ROUGHNESS
+    name: str = ""
+
+
+@dataclass
+class Orifice:
+    a: str
+    b: str
+    area: float                       # m^2 (ISO 6358: sonic conductance C, m^3/(s Pa))
+    law: str = "perry"                # "perry" | "constant" | "iso6358"
+    coef: float = 0.0                 # Cq for "constant", b for "iso6358"
+    name: str = ""
+
+
+@dataclass
+class CheckValve:
+    a: str
+    b: str
+    area: float = CHECK_AREA
+    crack: float = CHECK_CRACK
+    opening: float = CHECK_OPENING
+    name: str = ""
+
+
+@dataclass
+class LevelingValve:
+    name: str
+    type: ValveType
+    supply: str
+    delivery: str
+    exhaust: str = "atm"
+    rod_offset: float = 0.0           # m, + reads as compression
+    blocked: bool = False
+    senses: tuple = ()                # airspring names whose deflection the valve senses (for the vehicle)
+
+
+@dataclass
+class MassSource:
+    """Prescribed mass flow (kg/s, set at run time) from boundary `a` into node `b` (negative draws from b)."""
+    a: str
+    b: str
+    name: str = ""
+
+
+@dataclass
+class Layout:
+    name: str
+    chambers: list = field(default_factory=list)
+    airsprings: list = field(default_factory=list)
+    boundaries: list = field(default_factory=list)
+    elements: list = field(default_factory=list)
+
+    @property
+    def valves(self):
+        return [e for e in self.elements if isinstance(e, LevelingValve)]
+
+    def node_names(self):
+        return [c.name for c in self.chambers] + [s.name for s in self.airsprings] + [b.name for b in self.boundaries]
+
+    def validate(self):
+        names = self.node_names()
+        dup = {n for n in names if names.count(n) > 1}
+        if dup:
+            raise ValueError(f"layout {self.name}: node names used twice: {sorted(dup)}")
+        known = set(names)
+        for c in self.chambers:
+            require_nonnegative(f"chamber[{c.name}].volume", c.volume, "m^3")
+            require_nonnegative(f"chamber[{c.name}].kS", c.kS, "W/K")
+        for s in self.airsprings:
+            require_nonnegative(f"airspring[{s.name}].extra_volume", s.extra_volume, "m^3")
+        for b in self.boundaries:
+            require_positive(f"boundary[{b.name}].p (absolute)", b.p, "Pa")
+            require_positive(f"boundary[{b.name}].T", b.T, "K")
+        for e in self.elements:
+            label = f"{type(e).__name__}[{e.name or (getattr(e, 'a', '') + '->' + getattr(e, 'b', ''))}]"
+            ends = ("supply", "delivery", "exhaust") if isinstance(e, LevelingValve) else ("a", "b")
+            for end in ends:
+                nm = getattr(e, end)
+                if nm not in known:
+                    raise ValueError(f"{label}.{end} = {nm!r} is not a node of layout {self.name}; "
+                                     f"known nodes: {sorted(known)}")
+            if isinstance(e, Pipe):
+                require_positive(f"{label}.D", e.D, "m")
+                require_positive(f"{label}.L", e.L, "m")
+                require_range(f"{label}.segments", e.segments, 1, 64)
+                require_range(f"{label}.roughness", e.roughness, 0.0, 0.05 * e.D, "m")
+            elif isinstance(e, Orifice):
+                require_choice(f"{label}.law", e.law, ORIFICE_LAWS)
+                require_positive(f"{label}.area", e.area, "m^2")
+                if e.law == "constant":
+                    require_range(f"{label}.coef (Cq)", e.coef, 1e-6, 1.0)
+                if e.law == "iso6358":
+                    require_range(f"{label}.coef (b)", e.coef, 0.0, 0.999)
+            elif isinstance(e, CheckValve):
+                require_positive(f"{label}.area", e.area, "m^2")
+                require_nonnegative(f"{label}.crack", e.crack, "Pa")
+                require_positive(f"{label}.opening", e.opening, "Pa")
+            elif isinstance(e, LevelingValve):
+                require_range(f"{label}.rod_offset", e.rod_offset, -3.0 * IN, 3.0 * IN, "m")
+        return self
+
+
+ORIFICE_LAWS = {"constant": CQ_CONSTANT, "perry": CQ_PERRY, "iso6358": ISO6358}
+
+
+def merge(name, *layouts):
+    """One layout from several (e.g. tractor + trailer); boundaries with the same name must agree."""
+    out = Layout(name)
+    bnd = {}
+    for lay in layouts:
+        out.chambers += lay.chambers
+        out.airsprings += lay.airsprings
+        out.elements += lay.elements
+        for b in lay.boundaries:
+            if b.name in bnd and (bnd[b.name].p, bnd[b.name].T) != (b.p, b.T):
+                raise ValueError(f"boundary {b.name} defined twice with different p/T")
+            bnd[b.name] = b
+    out.boundaries = list(bnd.values())
+    return out.validate()
+
+
+def spring_name(unit, axle, side):
+    """Airspring name, e.g. 'tractor_a1_left' (axle 1 = front of the tandem)."""
+    return f"{unit}_a{axle}_{side}"
+
+
+def unit_layout(unit, kind, p_atm=101300.0, T_ext=293.15, tank_gauge=TANK_GAUGE, segments=1):
+    """The seed's OE or balanced plumbing for one unit's tandem (4 airsprings)."""
+    require_choice("unit", unit, UNITS)
+    require_choice(f"{unit} suspension layout", kind, LAYOUT_KINDS)
+    require_positive("tank pressure (absolute)", p_atm + tank_gauge, "Pa")
+    g = PIPE_GEOMETRY[unit]
+    D = BORE[kind]
+    spring = SPRING_FOR[unit]
+    valve_type = VALVE_FOR[kind]
+    tank, atm = f"{unit}.tank", "atm"
+    lay = Layout(f"{unit}_{kind}", boundaries=[Boundary(tank, p_atm + tank_gauge, T_ext), Boundary(atm, p_atm, T_ext)])
+    for axle in (1, 2):
+        for side in SIDES:
+            lay.airsprings.append(Airspring(spring_name(unit, axle, side), spring))
+
+    def pipe(a, b, length):
+        lay.elements.append(Pipe(a, b, D, length, segments, name=f"{a}~{b}"))
+
+    sides = ("left",) if kind == "oe" else SIDES
+    for side in sides:
+        out, P, A = f"{unit}.{side}_check_out", f"{unit}.{side}_valve_P", f"{unit}.{side}_valve_A"
+        lay.chambers += [Chamber(out), Chamber(P), Chamber(A)]
+        lay.elements.append(CheckValve(tank, out, name=f"{unit}_{side}_check"))
+        pipe(out, P, g[f"supply_{kind}"])
+        senses = tuple(spring_name(unit, k, side) for k in (1, 2))
+        lay.elements.append(LevelingValve(f"{unit}_{side}", valve_type, P, A, atm, senses=senses))
+        for axle in (1, 2):
+            pipe(A, spring_name(unit, axle, side), g["valve_to_spring"])
+    if kind == "oe":
+        pipe(spring_name(unit, 1, "left"), spring_name(unit, 1, "right"), g["cross"])
+        pipe(spring_name(unit, 2, "left"), spring_name(unit, 2, "right"), g["cross"])
+        pipe(spring_name(unit, 1, "right"), spring_name(unit, 2, "right"), g["right_front_rear"])
+    return lay.validate()
+
+
+def vehicle_layout(tractor="balanced", trailer="balanced", **kw):
+    """Tractor + trailer plumbing in any combination (OE/OE, BA/OE, OE/BA, BA/BA)."""
+    return merge(f"tractor_{tractor}+trailer_{trailer}", unit_layout("tractor", tractor, **kw),
+                 unit_layout("trailer", trailer, **kw))
+
+
+FAILURE_KINDS = ("blocked_valve", "bent_rod", "leak")
+
+
+def with_failure(layout, kind, where, size=None):
+    """A copy of `layout` with a failure injected (seed §7.3).
+
+    blocked_valve: `where` = valve name; both flow areas zero.
+    bent_rod:      `where` = valve name; size = rod offset in m (default -0.8 in, see BENT_ROD_OFFSET).
+    leak:          `where` = node name; size = rupture area in m^2 (default 0.00775 in^2), Perry orifice to atm.
+    """
+    require_choice("failure.kind", kind, FAILURE_KINDS)
+    lay = copy.deepcopy(layout)
+    if kind in ("blocked_valve", "bent_rod"):
+        names = [v.name for v in lay.valves]
+        require_choice("failure.where (valve)", where, names)
+        for i, e in enumerate(lay.elements):
+            if isinstance(e, LevelingValve) and e.name == where:
+                if kind == "blocked_valve":
+                    lay.elements[i] = replace(e, blocked=True)
+                else:
+                    lay.elements[i] = replace(e, rod_offset=BENT_ROD_OFFSET if size is None else size)
+    else:
+        internal = [c.name for c in lay.chambers] + [s.name for s in lay.airsprings]
+        require_choice("failure.where (node)", where, internal)
+        area = LEAK_AREA if size is None else require_positive("failure.size (leak area)", size, "m^2")
+        lay.elements.append(Orifice(where, "atm", area, "perry", name=f"leak@{where}"))
+    lay.name += f"+{kind}@{where}"
+    return lay.validate()

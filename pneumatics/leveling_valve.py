@@ -1,0 +1,139 @@
+"""Leveling (height-control) valve: a 3-port, 3-position valve modelled as two variable orifices (seed §3.2.2, §4.3).
+
+Ports: supply P (from the tank), delivery A (to the airsprings), exhaust T (atmosphere). The sensed suspension
+deflection x (m, positive in compression, i.e. the body is below its design height) drives the spool through a
+second-order lag (seed eq. 47):
+    y'' + 2 zeta omega y' + omega^2 y = k omega^2 (x + rod_offset)
+and the spool position y selects, by linear interpolation in a table, the flow area of the fill branch P -> A
+(y > 0) and of the exhaust branch A -> T (y < 0). Inside the dead band both areas are exactly zero. Each branch
+is an orifice with Perry's Cq (eq. 26-28, see orifice.py). rod_offset models a bent control rod (seed §7.3.1:
+the curve shifts by the rod shortening, 0.8 in); `blocked` sets both areas to zero (seed §7.3.1).
+
+The seed's flow-area tables (its Figure 4-15) are not printed. The tables here are built from the shapes the
+seed describes (§4.3.2) and assumed magnitudes, every number stated in the valve's provenance:
+  * Hadley 500 series (balanced suspension): dead band 0.143 in, non-symmetric, steep rise (area reaches 95 % of
+    its maximum within 0.75 in past the dead band edge), exhaust area 1.6x the fill area ("dumps air faster").
+  * Barksdale 52321 (OE suspension): dead band 0.255 in, symmetric, linear rise to the maximum 2 in past the edge.
+The dead band width is read as the full width of the zero-flow zone (+-half on each side).
+"""
+from dataclasses import dataclass, field
+
+import numba as nb
+import numpy as np
+
+from .units import IN
+from .validate import require_nonnegative, require_positive, require_range
+
+MM2 = 1e-6
+
+
+@dataclass(frozen=True)
+class ValveType:
+    name: str
+    table_x: tuple          # m, sensed deflection (spool position), ascending
+    fill_area: tuple        # m^2, P -> A, zero for x <= dead band edge
+    exhaust_area: tuple     # m^2, A -> T, zero for x >= -dead band edge
+    dead_band: float        # m, full width of the zero-flow zone
+    omega: float            # rad/s, eq. 47 natural frequency
+    zeta: float             # -, eq. 47 damping ratio
+    gain: float = 1.0       # -, eq. 47 gain k
+    provenance: dict = field(default_factory=dict, compare=False)
+
+    def __post_init__(self):
+        x = np.asarray(self.table_x, float)
+        f = np.asarray(self.fill_area, float)
+        e = np.asarray(self.exhaust_area, float)
+        if not (x.ndim == 1 and len(x) >= 2 and f.shape == x.shape and e.shape == x.shape):
+            raise ValueError(f"valve[{self.name}]: table_x, fill_area and exhaust_area must be 1-D of equal length >= 2")
+        if np.any(np.diff(x) <= 0):
+            raise ValueError(f"valve[{self.name}].table_x must be strictly ascending")
+        if np.any(f < 0) or np.any(e < 0) or not np.all(np.isfinite(f)) or not np.all(np.isfinite(e)):
+            raise ValueError(f"valve[{self.name}]: flow areas must be finite and >= 0 m^2")
+        require_positive(f"valve[{self.name}].dead_band", self.dead_band, "m")
+        half = 0.5 * self.dead_band
+        if np.any(f[x <= half] != 0.0) or np.any(e[x >= -half] != 0.0):
+            raise ValueError(f"valve[{self.name}]: areas must be exactly 0 inside the dead band +-{half:g} m")
+        require_positive(f"valve[{self.name}].omega", self.omega, "rad/s")
+        require_range(f"valve[{self.name}].zeta", self.zeta, 0.05, 10.0)
+        require_positive(f"valve[{self.name}].gain", self.gain)
+
+    def table(self):
+        """(3, n) float array: x, fill area, exhaust area."""
+        return np.array([self.table_x, self.fill_area, self.exhaust_area], float)
+
+
+def shaped_table(dead_band, fill_max, exhaust_max, shape, scale_fill, scale_exhaust, x_max=3.0 * IN, n=13):
+    """Table on [-x_max, x_max]: zero inside the dead band, then rising to the maximum area past its edge.
+
+    shape "exp": A = A_max (1 - exp(-(|x| - edge)/scale))  (steep, saturating);
+    shape "linear": A = A_max min(1, (|x| - edge)/scale)     (gentle ramp).
+    """
+    edge = 0.5 * dead_band
+    side = edge + (x_max - edge) * (np.linspace(0.0, 1.0, n) ** 2)   # dense near the edge
+    def rise(d, a_max, scale):
+        if shape == "exp":
+            return a_max * (1.0 - np.exp(-d / scale))
+        return a_max * np.minimum(1.0, d / scale)
+    x = np.concatenate([-side[::-1], side])
+    d = side - edge
+    fill = np.concatenate([np.zeros(n), rise(d, fill_max, scale_fill)])
+    exh = np.concatenate([rise(d, exhaust_max, scale_exhaust)[::-1], np.zeros(n)])
+    return tuple(x), tuple(fill), tuple(exh)
+
+
+_LAG_PROV = ("assumed: 5 Hz, zeta 0.7 -- linkage and spool respond within ~0.1 s; both valves are 'no-delay' types "
+             "and the seed tunes omega to the measured delay without printing it (§4.3.1)")
+
+_HADLEY_X, _HADLEY_F, _HADLEY_E = shaped_table(0.143 * IN, 5.0 * MM2, 8.0 * MM2, "exp", 0.25 * IN, 0.25 * IN)
+HADLEY_500 = ValveType(
+    name="hadley_500",
+    table_x=_HADLEY_X, fill_area=_HADLEY_F, exhaust_area=_HADLEY_E,
+    dead_band=0.143 * IN, omega=2 * np.pi * 5.0, zeta=0.7,
+    provenance={
+        "dead_band": "seed §4.3.2 (0.143 in)",
+        "fill_area": "assumed: max 5.0 mm^2 (equivalent 2.5 mm orifice, a 1/4-in-port valve's seat); exp rise, "
+                     "scale 0.25 in (95 % within 0.75 in past the dead band: seed 'rapid change within 1 in')",
+        "exhaust_area": "assumed: max 8.0 mm^2 = 1.6 x fill (seed: 'dumps air out much faster'); same rise",
+        "omega": _LAG_PROV, "zeta": _LAG_PROV, "gain": "seed eq. 47 (k = 1: spool follows the linkage)",
+    },
+)
+
+_BARKS_X, _BARKS_F, _BARKS_E = shaped_table(0.255 * IN, 5.0 * MM2, 5.0 * MM2, "linear", 2.0 * IN, 2.0 * IN)
+BARKSDALE_52321 = ValveType(
+    name="barksdale_52321",
+    table_x=_BARKS_X, fill_area=_BARKS_F, exhaust_area=_BARKS_E,
+    dead_band=0.255 * IN, omega=2 * np.pi * 5.0, zeta=0.7,
+    provenance={
+        "dead_band": "seed §4.3.2 (0.255 in)",
+        "fill_area": "assumed: max 5.0 mm^2 as the Hadley, linear ramp over 2 in past the dead band edge "
+                     "(seed: 'avoids the rapid change in flow rate for small deflection')",
+        "exhaust_area": "assumed: equal to fill (seed: symmetric flow characteristic)",
+        "omega": _LAG_PROV, "zeta": _LAG_PROV, "gain": "seed eq. 47 (k = 1)",
+    },
+)
+
+VALVE_TYPES = {t.name: t for t in (HADLEY_500, BARKSDALE_52321)}
+
+
+@nb.njit(cache=True)
+def table_lookup(tab, row, y):
+    """Linear interpolation of tab[row] at tab[0] = y, held constant beyond the ends."""
+    x = tab[0]
+    n = x.shape[0]
+    if y <= x[0]:
+        return tab[row, 0]
+    if y >= x[n - 1]:
+        return tab[row, n - 1]
+    k = 0
+    while x[k + 1] < y:
+        k += 1
+    t = (y - x[k]) / (x[k + 1] - x[k])
+    return tab[row, k] + t * (tab[row, k + 1] - tab[row, k])
+
+
+def validate_rod_offset(name, value):
+    return require_range(name, value, -3.0 * IN, 3.0 * IN, "m")
+
+
+def validate_area(name, value):
+    return require_nonnegative(name, value, "m^2")

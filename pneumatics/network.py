@@ -1,0 +1,414 @@
+"""Compile a Layout into the solver's flat arrays, and a Python handle to drive and inspect the network.
+
+Compilation (no physics here, only bookkeeping):
+  * internal nodes are the chambers and airsprings; boundaries (tanks, atmosphere) get indices after them;
+  * a pipe of n segments becomes n branches of length L/n; its volume pi D^2 L/4 goes V/(2n) to each end node
+    and V/n to each of its n-1 interior nodes (named '<pipe>#k');
+  * leveling valves become a fill branch (supply -> delivery) and an exhaust branch (delivery -> exhaust);
+  * connected components of the internal nodes are the independent sub-networks the solver handles one by one.
+"""
+import math
+
+import numpy as np
+
+from . import solver as S
+from .gas import Gas
+from .layout import ORIFICE_LAWS, CheckValve, Layout, LevelingValve, MassSource, Orifice, Pipe
+from .orifice import CQ_PERRY, regularization_level
+from .pipe import transition_coefficients
+from .validate import require_positive
+
+
+class PneumaticStepError(RuntimeError):
+    def __init__(self, status):
+        self.status = int(status)
+        super().__init__(S.STATUS_TEXT.get(self.status, f"status {status}"))
+
+
+class Network:
+    """A compiled pneumatic network with its state. `arrays` = (ip, fp, st, wk) for numba callers."""
+
+    def __init__(self, layout: Layout, gas: Gas = Gas(), newton_tol=1e-10):
+        layout.validate()
+        self.layout = layout
+        self.gas = gas
+        require_positive("newton_tol", newton_tol)
+        self._compile(layout, gas, newton_tol)
+
+    # ------------------------------------------------------------------------------------------ compilation
+    def _compile(self, lay, gas, tol):
+        names = [c.name for c in lay.chambers] + [s.name for s in lay.airsprings]
+        V0 = [c.volume for c in lay.chambers] + [s.extra_volume for s in lay.airsprings]
+        kS = [c.kS for c in lay.chambers] + [s.type.kS for s in lay.airsprings]
+        spring_of = [-1] * len(lay.chambers) + list(range(len(lay.airsprings)))
+        bnames = [b.name for b in lay.boundaries]
+        br = []           # dicts of branch fields
+        sources = []
+
+        def index(nm):   # boundaries get their final index once the node count is known
+            return names.index(nm) if nm in names else ("bnd", bnames.index(nm))
+
+        def add_branch(kind, a, b, **kw):
+            d = dict(kind=kind, a=a, b=b, mode=CQ_PERRY, valve=-1, src=-1, area=0.0, coef=0.0, reg=0.0,
+                     D=0.0, L=0.0, rr=0.0, crack=0.0, open=1.0, tc=np.zeros(S.N_TC), name="")
+            d.update(kw)
+            br.append(d)
+
+        valves = lay.valves
+        for e in lay.elements:
+            if isinstance(e, Pipe):
+                n = int(e.segments)
+                vol = math.pi * e.D ** 2 * e.L / 4.0
+                chain = [index(e.a)]
+                for k in range(1, n):
+                    names.append(f"{e.name or e.a + '~' + e.b}#{k}")
+                    V0.append(vol / n)
+                    kS.append(0.0)
+                    spring_of.append(-1)
+                    chain.append(len(names) - 1)
+                chain.append(index(e.b))
+                for end in (chain[0], chain[-1]):
+                    if not isinstance(end, tuple):
+                        V0[end] += vol / (2 * n)
+                tc = transition_coefficients(e.roughness / e.D)
+                for k in range(n):
+                    add_branch(S.BR_PIPE, chain[k], chain[k + 1], D=e.D, L=e.L / n, rr=e.roughness / e.D, tc=tc,
+                               name=f"{e.name}[{k}]" if n > 1 else e.name)
+            elif isinstance(e, Orifice):
+                mode = ORIFICE_LAWS[e.law]
+                add_branch(S.BR_ORIFICE, index(e.a), index(e.b), mode=mode, area=e.area,
+                           coef=e.coef, reg=regularization_level(mode, gas.gamma, e.coef), name=e.name)
+            elif isinstance(e, CheckValve):
+                add_branch(S.BR_CHECK, index(e.a), index(e.b), area=e.area, crack=e.crack, open=e.opening,
+                           reg=regularization_level(CQ_PERRY, gas.gamma), name=e.name)
+            elif isinstance(e, LevelingValve):
+                j = valves.index(e)
+                reg = regularization_level(CQ_PERRY, gas.gamma)
+                add_branch(S.BR_FILL, index(e.supply), index(e.delivery), valve=j, reg=reg, name=f"{e.name}.fill")
+                add_branch(S.BR_EXHAUST, index(e.delivery), index(e.exhaust), valve=j, reg=reg,
+                           name=f"{e.name}.exhaust")
+            elif isinstance(e, MassSource):
+                sources.append(e.name)
+                add_branch(S.BR_SOURCE, index(e.a), index(e.b), src=len(sources) - 1, name=e.name)
+            else:
+                raise ValueError(f"layout {lay.name}: unknown element {e!r}")
+        nn = len(names)
+        for d in br:
+            for end in ("a", "b"):
+                if isinstance(d[end], tuple):
+                    d[end] = nn + d[end][1]
+        for i in range(len(lay.chambers)):
+            if V0[i] <= 0.0:
+                raise ValueError(f"chamber[{names[i]}] has volume {V0[i]:g} m^3: a node needs a volume > 0 "
+                                 f"(its own or from an attached pipe)")
+        # connected components of internal nodes
+        parent = list(range(nn))
+
+        def find(i):
+            while parent[i] != i:
+                parent[i] = parent[parent[i]]
+                i = parent[i]
+            return i
+        for d in br:
+            if d["a"] < nn and d["b"] < nn:
+                ra, rb = find(d["a"]), find(d["b"])
+                if ra != rb:
+                    parent[max(ra, rb)] = min(ra, rb)
+        roots = sorted({find(i) for i in range(nn)})
+        comp_of = [roots.index(find(i)) for i in range(nn)]
+        comp_nodes = [[i for i in range(nn) if comp_of[i] == c] for c in range(len(roots))]
+        comp_brs = [[k for k, d in enumerate(br) if (d["a"] < nn and comp_of[d["a"]] == c)
+                     or (d["b"] < nn and comp_of[d["b"]] == c)] for c in range(len(roots))]
+        node_local = [0] * nn
+        for nodes in comp_nodes:
+            for li, n in enumerate(nodes):
+                node_local[n] = li
+        maxc = max((len(c) for c in comp_nodes), default=0)
+        nc = len(roots)
+        ns = len(lay.airsprings)
+        nv = len(valves)
+        nbr = len(br)
+        nb = len(lay.boundaries)
+
+        def ptr(lists, f=len):
+            return np.concatenate([[0], np.cumsum([f(x) for x in lists])]).astype(np.int64)
+
+        tabs = [v.type.table() for v in valves]
+        tab_off = ptr(tabs, lambda t: t.size)[:-1]
+        spr_lim = []
+        spr_coef = []
+        hold = []
+        for s in lay.airsprings:
+            t = s.type
+            spr_lim += [t.h_min, t.h_max, t.bump_height, t.rebound_height, t.stop_stiffness, t.stop_damping]
+            spr_coef.append(t.coeffs().ravel())
+            hold.append((1 if t.bump_height >= t.h_min else 0) | (2 if t.rebound_height <= t.h_max else 0))
+        vpar = []
+        for v in valves:
+            vpar += [v.type.omega, v.type.zeta, v.type.gain, v.rod_offset]
+        field_data = {
+            "sizes": [nn, nb, nbr, ns, nv, nc, len(sources)],
+            "node_spring": spring_of, "node_comp": comp_of, "node_local": node_local,
+            "br_kind": [d["kind"] for d in br], "br_a": [d["a"] for d in br], "br_b": [d["b"] for d in br],
+            "br_mode": [d["mode"] for d in br], "br_valve": [d["valve"] for d in br],
+            "br_src": [d["src"] for d in br],
+            "spr_node": [names.index(s.name) for s in lay.airsprings], "spr_hold": hold,
+            "vlv_tab_off": tab_off, "vlv_tab_n": [t.shape[1] for t in tabs],
+            "vlv_blocked": [1 if v.blocked else 0 for v in valves],
+            "comp_node_ptr": ptr(comp_nodes), "comp_nodes": sum(comp_nodes, []),
+            "comp_br_ptr": ptr(comp_brs), "comp_brs": sum(comp_brs, []),
+            "comp_lu_ptr": ptr(comp_nodes, lambda c: (2 * len(c)) ** 2),
+            "gas": [gas.R, gas.gamma, gas.p_atm, gas.T_ext, gas.cp, gas.cv, tol],
+            "node_V0": V0, "node_kS": kS,
+            "br_area": [d["area"] for d in br], "br_coef": [d["coef"] for d in br], "br_reg": [d["reg"] for d in br],
+            "br_D": [d["D"] for d in br], "br_L": [d["L"] for d in br], "br_rr": [d["rr"] for d in br],
+            "br_crack": [d["crack"] for d in br], "br_open": [d["open"] for d in br],
+            "br_tc": np.concatenate([d["tc"] for d in br]) if br else [],
+            "spr_coef": np.concatenate(spr_coef) if spr_coef else [], "spr_lim": spr_lim, "vlv_par": vpar,
+            "vlv_tab": np.concatenate([t.ravel() for t in tabs]) if tabs else [],
+        }
+        n_backup = 6 * nn + 4 * nv + 2 * nv + 2 * nbr + S.N_CLOCK
+        lengths = {
+            "clock": S.N_CLOCK, "m": nn, "U": nn, "m1": nn, "U1": nn, "bnd_p": nb, "bnd_T": nb,
+            "src_mdot": len(sources), "h_in": ns, "hd_in": ns, "x_in": nv, "spool": 4 * nv, "vlv_state": 2 * nv,
+            "br_mdot": nbr, "br_cum": nbr, "jac_c": nc, "lu": int(field_data["comp_lu_ptr"][-1]), "piv": 2 * nn,
+            "node_p": nn, "node_T": nn, "node_V": nn, "node_dV": nn, "br_aeff": nbr,
+            "x": 2 * maxc, "xn": 2 * maxc, "cvec": 2 * maxc, "xref": 2 * maxc, "res": 2 * maxc, "dx": 2 * maxc,
+            "dfl": nbr, "sub_h": ns, "sub_hd": ns, "sub_x": nv, "backup": n_backup, "stp": 2 * maxc, "vol": nn, "vol1": nn,
+        }
+        header = 2 * len(S.FIELDS)
+        offs = {"i": header, "f": 0, "s": 0, "w": 0}
+        hdr = np.zeros(header, np.int64)
+        chunks = {"i": [], "f": [], "s": [], "w": []}
+        for k, (fname, store) in enumerate(S.FIELDS):
+            if fname in field_data:
+                arr = np.asarray(field_data[fname], np.int64 if store == "i" else np.float64).ravel()
+            else:
+                arr = np.zeros(lengths[fname], np.int64 if store == "i" else np.float64)
+            hdr[2 * k] = offs[store]
+            hdr[2 * k + 1] = arr.size
+            offs[store] += arr.size
+            chunks[store].append(arr)
+        self.ip = np.concatenate([hdr] + chunks["i"]).astype(np.int64)
+        self.fp = np.concatenate(chunks["f"] + [np.zeros(1)])
+        self.st = np.concatenate(chunks["s"] + [np.zeros(1)])
+        self.wk = np.concatenate(chunks["w"] + [np.zeros(1)])
+        self.v = S.unpack(self.ip, self.fp, self.st, self.wk)
+        self.v.bnd_p[:] = [b.p for b in lay.boundaries]
+        self.v.bnd_T[:] = [b.T for b in lay.boundaries]
+        self.node_names = names
+        self.boundary_names = bnames
+        self.branch_names = [d["name"] for d in br]
+        self.spring_names = [s.name for s in lay.airsprings]
+        self.valve_names = [v.name for v in valves]
+        self.source_names = sources
+        self.spring_types = [s.type for s in lay.airsprings]
+        self.n_components = nc
+        self.forces = np.zeros(ns)
+        self._fill = np.array([k for k, d in enumerate(br) if d["kind"] == S.BR_FILL], np.int64)
+        self._exhaust = np.array([k for k, d in enumerate(br) if d["kind"] == S.BR_EXHAUST], np.int64)
+        self.initialized = False
+
+    # ---------------------------------------------------------------------------------------------- set-up
+    @property
+    def arrays(self):
+        return self.ip, self.fp, self.st, self.wk
+
+    def _vec(self, name, values, n):
+        a = np.asarray(values, np.float64).ravel()
+        if a.size == 1 and n != 1:
+            a = np.full(n, float(a[0]))
+        if a.size != n:
+            raise ValueError(f"{name} has {a.size} values; the network has {n}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"{name} = {a.tolist()} contains non-finite values")
+        return a
+
+    def initialize(self, heights, spring_pressures, deflections=0.0, T=None):
+        """Set a rest state: airsprings at `heights` (m) and absolute `spring_pressures` (Pa); every other node at
+        the pressure of the airsprings it is piped to (mean), else of the tank behind its check valve, else
+        atmospheric; all at temperature T (default T_ext); spools at rest at `deflections`."""
+        ns, nv = len(self.spring_names), len(self.valve_names)
+        h = self._vec("heights", heights, ns)
+        p_s = self._vec("spring_pressures", spring_pressures, ns)
+        x = self._vec("deflections", deflections, nv)
+        T0 = self.gas.T_ext if T is None else require_positive("initial temperature T", T, "K")
+        for s in range(ns):
+            self.spring_types[s].check_height(f"height of airspring {self.spring_names[s]}", h[s])
+            require_positive(f"initial pressure of airspring {self.spring_names[s]} (absolute)", p_s[s], "Pa")
+        p_node = self._initial_pressures(p_s)
+        v = self.v
+        v.h_in[:] = h
+        v.hd_in[:] = 0.0
+        v.x_in[:] = x
+        S.update_geometry(v, v.h_in, v.hd_in)
+        cv = self.gas.cv
+        v.m[:] = p_node * v.node_V / (self.gas.R * T0)
+        v.U[:] = v.m * cv * T0
+        v.m1[:] = v.m
+        v.U1[:] = v.U
+        v.vol[:] = v.node_V
+        v.vol1[:] = v.node_V
+        for j in range(nv):
+            par = v.vlv_par[S.N_VPAR * j:S.N_VPAR * (j + 1)]
+            y = par[S.V_GAIN] * (x[j] + par[S.V_OFFSET])
+            v.spool[4 * j:4 * j + 4] = [y, 0.0, y, 0.0]
+        v.vlv_state[:] = 0.0
+        S.update_areas(v)
+        v.br_mdot[:] = 0.0
+        v.br_cum[:] = 0.0
+        v.jac_c[:] = 0.0
+        v.clock[:] = 0.0
+        S.spring_forces(v, v.h_in, v.hd_in, self.forces)
+        self.initialized = True
+        return self
+
+    def _initial_pressures(self, p_springs):
+        nn = len(self.node_names)
+        v = self.v
+        parent = list(range(nn))
+
+        def find(i):
+            while parent[i] != i:
+                i = parent[i]
+            return i
+        for k in range(len(self.branch_names)):
+            a, b = v.br_a[k], v.br_b[k]
+            if v.br_kind[k] == S.BR_PIPE and a < nn and b < nn:
+                parent[max(find(a), find(b))] = min(find(a), find(b))
+        groups = {}
+        for i in range(nn):
+            groups.setdefault(find(i), []).append(i)
+        p = np.full(nn, self.gas.p_atm)
+        for members in groups.values():
+            springs = [v.node_spring[i] for i in members if v.node_spring[i] >= 0]
+            if springs:
+                p[members] = np.mean(p_springs[springs])
+                continue
+            for k in range(len(self.branch_names)):
+                if v.br_kind[k] == S.BR_CHECK and v.br_b[k] in members and v.br_a[k] >= nn:
+                    p[members] = v.bnd_p[v.br_a[k] - nn]
+        return p
+
+    # ---------------------------------------------------------------------------------------------- stepping
+    def step(self, dt, heights, rates, deflections=()):
+        """Advance by dt (s); raises PneumaticStepError (state unchanged) if the step fails."""
+        if not self.initialized:
+            raise RuntimeError("Network.initialize() must be called before step()")
+        require_positive("dt", dt, "s")
+        ns, nv = len(self.spring_names), len(self.valve_names)
+        h = np.ascontiguousarray(heights, np.float64).reshape(ns)
+        r = np.ascontiguousarray(rates, np.float64).reshape(ns)
+        x = np.ascontiguousarray(deflections if nv else np.zeros(0), np.float64).reshape(nv)
+        status = S.network_step(self.ip, self.fp, self.st, self.wk, float(dt), h, r, x, self.forces)
+        if status != S.OK:
+            raise PneumaticStepError(status)
+        return self.forces
+
+    def save_state(self):
+        return self.st.copy()
+
+    def restore_state(self, saved):
+        if saved.shape != self.st.shape:
+            raise ValueError("saved state does not belong to this network")
+        self.st[:] = saved
+        S.update_geometry(self.v, self.v.h_in, self.v.hd_in)
+
+    # ---------------------------------------------------------------------------------------------- inspection
+    def spring_index(self, name):
+        return self.spring_names.index(name)
+
+    def valve_index(self, name):
+        return self.valve_names.index(name)
+
+    def node_index(self, name):
+        if name not in self.node_names:
+            raise ValueError(f"node {name!r} is not in the network; known: {self.node_names}")
+        return self.node_names.index(name)
+
+    def branch_index(self, name):
+        return self.branch_names.index(name)
+
+    @property
+    def time(self):
+        return self.v.clock[S.C_T]
+
+    @property
+    def pressures(self):
+        """Absolute pressure of every internal node, Pa."""
+        return (self.gas.gamma - 1.0) * self.v.U / self.v.node_V
+
+    @property
+    def temperatures(self):
+        return self.v.U / (self.gas.cv * self.v.m)
+
+    @property
+    def spring_pressures(self):
+        return self.pressures[self.v.spr_node]
+
+    @property
+    def spring_temperatures(self):
+        return self.temperatures[self.v.spr_node]
+
+    @property
+    def spring_volumes(self):
+        return self.v.node_V[self.v.spr_node]
+
+    @property
+    def total_mass(self):
+        return float(np.sum(self.v.m))
+
+    @property
+    def internal_energy(self):
+        return float(np.sum(self.v.U))
+
+    @property
+    def branch_flows(self):
+        return self.v.br_mdot.copy()
+
+    @property
+    def valve_flows(self):
+        """Net flow of each leveling valve into its airsprings (fill - exhaust), kg/s."""
+        return self.v.br_mdot[self._fill] - self.v.br_mdot[self._exhaust]
+
+    @property
+    def valve_supplied(self):
+        return self.v.br_cum[self._fill].copy()
+
+    @property
+    def valve_exhausted(self):
+        return self.v.br_cum[self._exhaust].copy()
+
+    def set_boundary(self, name, p=None, T=None):
+        j = self.boundary_names.index(name)
+        if p is not None:
+            self.v.bnd_p[j] = require_positive(f"boundary[{name}].p (absolute)", p, "Pa")
+        if T is not None:
+            self.v.bnd_T[j] = require_positive(f"boundary[{name}].T", T, "K")
+
+    def set_source(self, name, mdot):
+        self.v.src_mdot[self.source_names.index(name)] = mdot
+
+    def rhs(self, heights, rates, y):
+        """dy/dt for the reference solvers (see solver.network_rhs); y = (m, U per node ..., y, v per valve)."""
+        out = np.zeros_like(y)
+        ok = S.network_rhs(self.ip, self.fp, self.st, self.wk, np.asarray(heights, float), np.asarray(rates, float),
+                           y, out)
+        if not ok:
+            raise PneumaticStepError(S.ERR_NONFINITE)
+        return out
+
+    def state_vector(self):
+        v = self.v
+        y = np.empty(2 * len(self.node_names) + 2 * len(self.valve_names))
+        y[0:2 * len(v.m):2] = v.m
+        y[1:2 * len(v.m):2] = v.U
+        for j in range(len(self.valve_names)):
+            y[2 * len(v.m) + 2 * j] = v.spool[4 * j]
+            y[2 * len(v.m) + 2 * j + 1] = v.spool[4 * j + 1]
+        return y
+
+    def describe(self):
+        return (f"{self.layout.name}: {len(self.node_names)} nodes, {len(self.branch_names)} branches, "
+                f"{self.n_components} sub-networks, {len(self.spring_names)} airsprings, "
+                f"{len(self.valve_names)} leveling valves")

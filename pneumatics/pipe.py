@@ -1,0 +1,93 @@
+"""Pipe: Darcy-Weisbach friction (resistive part) and the capacitance of its own volume (seed eq. 31-40).
+
+Friction. For a segment of length L and bore D with pressure drop dp = p_a - p_b,
+    dp = ff (L/D) rho v^2 / 2,   Re = rho v D / mu   (seed eq. 31-32)
+is solved for the flow without iteration (Modelica.Fluid WallFriction.Detailed form): with
+    lambda2 = ff Re^2 = |dp| 2 D^3 rho / (L mu^2)
+laminar flow (ff = 64/Re, seed eq. 33) gives Re = lambda2/64, and turbulent flow with wall roughness (Colebrook)
+gives Re = -2 sqrt(lambda2) log10(2.51/sqrt(lambda2) + 0.27 eps/D) exactly. Between Re = 2000 and Re = 4000 the
+two are joined by a cubic Hermite in (ln lambda2, ln Re) matching value and slope at both ends, so the flow is
+continuous and C1 in dp (no jump at a critical Re to break Newton; the seed switches at Re = 2500 and uses a
+Nikuradse fit above). mdot = sign(dp) Re mu pi D/4. rho is the mean of the end densities and mu = mu((Ta+Tb)/2),
+which with dp gives the isothermal compressible-pipe law rho_mean dp = (p_a^2 - p_b^2)/(2 R T); at low flow it is
+the Hagen-Poiseuille law mdot = pi D^4 rho dp / (128 mu L).
+
+Capacitance. The pipe's volume pi D^2 L / 4 is lumped into the nodes at its ends and, for n > 1 segments, into
+n - 1 interior nodes (C-R-C...R-C, the seed's Figure 3-7 arrangements); the nodes follow the full energy balance
+without heat exchange (adiabatic), which for a closed volume is the seed's polytropic law eq. 37-40 with k = gamma.
+
+Validity: fully developed, one-dimensional flow; Mach well below 1 in the pipe (dp/p small per segment: use
+more segments for long, heavily loaded pipes); eps/D < 0.05.
+"""
+import math
+
+import numba as nb
+import numpy as np
+
+RE_LAMINAR_END = 2000.0
+RE_TURBULENT_START = 4000.0
+LN10 = math.log(10.0)
+
+
+def _colebrook_re(lam2, rel_rough):
+    s = math.sqrt(lam2)
+    return -2.0 * s * math.log10(2.51 / s + 0.27 * rel_rough)
+
+
+def _colebrook_ff(re, rel_rough):
+    """Darcy friction factor from Colebrook-White by fixed-point iteration (set-up time only)."""
+    x = 0.02
+    for _ in range(100):
+        x = (-2.0 * math.log10(rel_rough / 3.7 + 2.51 / (re * math.sqrt(x)))) ** -2
+    return x
+
+
+def transition_coefficients(rel_rough):
+    """(x1, y1, s1, x2, y2, s2): ln lambda2, ln Re and slope d lnRe/d lnlambda2 at both ends of the transition."""
+    if not (0.0 <= rel_rough < 0.05):
+        raise ValueError(f"pipe relative roughness eps/D = {rel_rough:g} is out of range: valid range is [0, 0.05)")
+    lam2_1 = 64.0 * RE_LAMINAR_END
+    lam2_2 = RE_TURBULENT_START ** 2 * _colebrook_ff(RE_TURBULENT_START, rel_rough)
+    x1, x2 = math.log(lam2_1), math.log(lam2_2)
+    y1 = math.log(RE_LAMINAR_END)
+    y2 = math.log(_colebrook_re(lam2_2, rel_rough))
+    h = 1e-6
+    s2 = (math.log(_colebrook_re(lam2_2 * math.exp(h), rel_rough)) - math.log(_colebrook_re(lam2_2 * math.exp(-h), rel_rough))) / (2 * h)
+    return np.array([x1, y1, 1.0, x2, y2, s2])
+
+
+@nb.njit(cache=True)
+def reynolds_from_lambda2(lam2, rel_rough, tc):
+    """Re as a function of lambda2 = ff Re^2: laminar, Hermite transition, Colebrook (tc from transition_coefficients)."""
+    if lam2 <= 0.0:
+        return 0.0
+    x1 = tc[0]
+    x2 = tc[3]
+    x = math.log(lam2)
+    if x <= x1:
+        return lam2 / 64.0
+    if x >= x2:
+        s = math.sqrt(lam2)
+        return -2.0 * s * math.log10(2.51 / s + 0.27 * rel_rough)
+    y1 = tc[1]
+    s1 = tc[2]
+    y2 = tc[4]
+    s2 = tc[5]
+    dx = x2 - x1
+    t = (x - x1) / dx
+    t2 = t * t
+    t3 = t2 * t
+    y = (2 * t3 - 3 * t2 + 1) * y1 + (t3 - 2 * t2 + t) * dx * s1 + (-2 * t3 + 3 * t2) * y2 + (t3 - t2) * dx * s2
+    return math.exp(y)
+
+
+@nb.njit(cache=True)
+def pipe_mdot(D, L, rel_rough, tc, pa, Ta, pb, Tb, R, mu):
+    """Signed mass flow a -> b (kg/s) through a pipe segment of bore D and length L (m); mu in Pa s."""
+    dp = pa - pb
+    if dp == 0.0:
+        return 0.0
+    rho = 0.5 * (pa / (R * Ta) + pb / (R * Tb))
+    lam2 = abs(dp) * 2.0 * D * D * D * rho / (L * mu * mu)
+    m = reynolds_from_lambda2(lam2, rel_rough, tc) * mu * math.pi * D * 0.25
+    return m if dp > 0.0 else -m
