@@ -66,12 +66,15 @@ class AirspringType:
                 raise ValueError(f"airspring[{self.name}].{nm} has degree {len(c)-1}: at most {NCOEF-1} is supported")
             for v in c:
                 require_finite(f"airspring[{self.name}].{nm}", v)
+        if not self.bump_height < self.rebound_height:
+            raise ValueError(f"airspring[{self.name}]: bump_height = {self.bump_height:g} m must be below "
+                             f"rebound_height = {self.rebound_height:g} m")
         hs = np.linspace(self.h_min, self.h_max, 201)
-        a = np.array([area(self.coeffs(), h) for h in hs])
-        v = np.array([volume(self.coeffs(), h) for h in hs])
-        if np.any(a <= 0) or np.any(v <= 0):
-            raise ValueError(f"airspring[{self.name}]: effective area or volume is not positive over "
-                             f"[{self.h_min:g}, {self.h_max:g}] m; narrow the validity range")
+        for nm, fn in (("area_coeffs_in", area), ("volume_coeffs_in", volume)):
+            vals = np.array([fn(self.coeffs(), h) for h in hs])
+            if np.any(vals <= 0):
+                raise ValueError(f"airspring[{self.name}].{nm} gives a non-positive value (min {vals.min():g} SI) "
+                                 f"on [{self.h_min:g}, {self.h_max:g}] m; fix the fit or narrow the validity range")
 
     def coeffs(self):
         """(area, volume) coefficient rows, padded to NCOEF, in the inch units of the fits."""

@@ -178,6 +178,9 @@ class Layout:
                 require_positive(f"{label}.L", e.L, "m")
                 require_range(f"{label}.segments", e.segments, 1, 64)
                 require_range(f"{label}.roughness", e.roughness, 0.0, 0.05 * e.D, "m")
+                if e.roughness >= 0.05 * e.D:
+                    raise ValueError(f"{label}.roughness = {e.roughness:g} m is out of range: must be below "
+                                     f"0.05 D = {0.05 * e.D:g} m (eps/D < 0.05)")
             elif isinstance(e, Orifice):
                 require_choice(f"{label}.law", e.law, ORIFICE_LAWS)
                 require_positive(f"{label}.area", e.area, "m^2")

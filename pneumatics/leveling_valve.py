@@ -11,8 +11,9 @@ the curve shifts by the rod shortening, 0.8 in); `blocked` sets both areas to ze
 
 The seed's flow-area tables (its Figure 4-15) are not printed. The tables here are built from the shapes the
 seed describes (§4.3.2) and assumed magnitudes, every number stated in the valve's provenance:
-  * Hadley 500 series (balanced suspension): dead band 0.143 in, non-symmetric, steep rise (area reaches 95 % of
-    its maximum within 0.75 in past the dead band edge), exhaust area 1.6x the fill area ("dumps air faster").
+  * Hadley 500 series (balanced suspension): dead band 0.143 in, non-symmetric, steep rise (area reaches ~95 % of
+    its maximum 0.75 in past the dead band edge; 94.9 % after the table's linear interpolation), exhaust area
+    1.6x the fill area ("dumps air faster").
   * Barksdale 52321 (OE suspension): dead band 0.255 in, symmetric, linear rise to the maximum 2 in past the edge.
 The dead band width is read as the full width of the zero-flow zone (+-half on each side).
 """
@@ -92,7 +93,7 @@ HADLEY_500 = ValveType(
     provenance={
         "dead_band": "seed §4.3.2 (0.143 in)",
         "fill_area": "assumed: max 5.0 mm^2 (equivalent 2.5 mm orifice, a 1/4-in-port valve's seat); exp rise, "
-                     "scale 0.25 in (95 % within 0.75 in past the dead band: seed 'rapid change within 1 in')",
+                     "scale 0.25 in (~95 % at 0.75 in past the dead band: seed 'rapid change within 1 in')",
         "exhaust_area": "assumed: max 8.0 mm^2 = 1.6 x fill (seed: 'dumps air out much faster'); same rise",
         "omega": _LAG_PROV, "zeta": _LAG_PROV, "gain": "seed eq. 47 (k = 1: spool follows the linkage)",
     },

@@ -28,7 +28,7 @@ class PneumaticStepError(RuntimeError):
 class Network:
     """A compiled pneumatic network with its state. `arrays` = (ip, fp, st, wk) for numba callers."""
 
-    def __init__(self, layout: Layout, gas: Gas = Gas(), newton_tol=1e-10):
+    def __init__(self, layout: Layout, gas: Gas = Gas(), newton_tol=1e-12):
         layout.validate()
         self.layout = layout
         self.gas = gas

@@ -330,8 +330,10 @@ def component_rhs(v, c, x, f):
 
 
 @nb.njit(cache=True)
-def _build_jacobian(v, c, x, bh, jac):
-    """jac = I - bh df/dx (scaled by xref: rows / xref_i, columns * xref_j) for component c at x."""
+def _build_jacobian(v, c, x, bh, jac, anticipate):
+    """jac = I - bh df/dx (scaled by xref: rows / xref_i, columns * xref_j) for component c at x.
+
+    anticipate: take the pressure slope of closed check valves at their fully open edge (see below)."""
     nu = 2 * (v.comp_node_ptr[c + 1] - v.comp_node_ptr[c])
     gm1 = v.gas[G_GAMMA] - 1.0
     cv = v.gas[G_CV]
@@ -358,6 +360,15 @@ def _build_jacobian(v, c, x, bh, jac):
         pb, Tb = _node_pT(v, b)
         md0 = branch_mdot(v, k, pa, Ta, pb, Tb)
         hd0 = md0 * cp * (Ta if md0 >= 0.0 else Tb)
+        # pressures at which the pressure derivatives are taken: a closed check valve has zero slope, which hides
+        # from Newton that it can open; when a Newton iteration struggles its slope is taken at the fully open edge
+        # instead (an approximation of the Jacobian only -- the residual is exact; used only on refreshes, so an
+        # untroubled step keeps the exact Jacobian and with it exact mass conservation of closed networks)
+        qa = pa
+        qb = pb
+        if anticipate and v.br_kind[k] == BR_CHECK and md0 == 0.0:
+            qa = pb + v.br_crack[k] + v.br_open[k]
+            qb = pa - v.br_crack[k] - v.br_open[k]
         for end in range(2):
             e = a if end == 0 else b
             if e >= nn:
@@ -366,17 +377,18 @@ def _build_jacobian(v, c, x, bh, jac):
             dp = 1e-7 * (pa if end == 0 else pb)
             dT = 1e-7 * (Ta if end == 0 else Tb)
             if end == 0:
-                mp = branch_mdot(v, k, pa + dp, Ta, pb, Tb)
-                hp = mp * cp * (Ta if mp >= 0.0 else Tb)
+                m0 = branch_mdot(v, k, qa, Ta, pb, Tb)
+                mp = branch_mdot(v, k, qa + dp, Ta, pb, Tb)
                 mt = branch_mdot(v, k, pa, Ta + dT, pb, Tb)
                 ht = mt * cp * (Ta + dT if mt >= 0.0 else Tb)
             else:
-                mp = branch_mdot(v, k, pa, Ta, pb + dp, Tb)
-                hp = mp * cp * (Ta if mp >= 0.0 else Tb)
+                m0 = branch_mdot(v, k, pa, Ta, qb, Tb)
+                mp = branch_mdot(v, k, pa, Ta, qb + dp, Tb)
                 mt = branch_mdot(v, k, pa, Ta, pb, Tb + dT)
                 ht = mt * cp * (Ta if mt >= 0.0 else Tb + dT)
-            dmdp = (mp - md0) / dp
-            dhdp = (hp - hd0) / dp
+            Tup = Ta if m0 >= 0.0 else Tb
+            dmdp = (mp - m0) / dp
+            dhdp = cp * Tup * dmdp
             dmdT = (mt - md0) / dT
             dhdT = (ht - hd0) / dT
             me = x[je]
@@ -406,23 +418,21 @@ def _build_jacobian(v, c, x, bh, jac):
 
 @nb.njit(cache=True)
 def _residual(v, c, x, nu, bh, r):
-    """Scaled BDF residual r = (x - cvec - bh f(x)) / xref; returns its max-norm (inf if x is non-physical)."""
+    """Scaled BDF residual r = (x - cvec - bh f(x)) / xref; returns its 2-norm (inf if x is non-physical)."""
     f = v.res
     if not component_rhs(v, c, x, f):
         return np.inf
     nrm = 0.0
     for i in range(nu):
         r[i] = (x[i] - v.cvec[i] - bh * f[i]) / v.xref[i]
-        a = abs(r[i])
-        if not (a <= nrm):
-            nrm = a if a < np.inf else np.inf
-    return nrm
+        nrm += r[i] * r[i]
+    return math.sqrt(nrm) if nrm < np.inf else np.inf
 
 
 @nb.njit(cache=True)
-def _refactor(v, c, x, nu, bh, lu, piv):
+def _refactor(v, c, x, nu, bh, lu, piv, anticipate):
     v.clock[C_JAC] += 1.0
-    _build_jacobian(v, c, x, bh, lu)
+    _build_jacobian(v, c, x, bh, lu, anticipate)
     ok = lu_factor(lu, piv, nu)
     v.jac_c[c] = bh if ok else 0.0
     return ok
@@ -463,11 +473,12 @@ def _solve_component(v, c, bh, hist2, omega):
         x[j + 1] = e * v.node_V[nd]
         v.xref[j] = v.m[nd]
         v.xref[j + 1] = v.U[nd]
-    fresh = False
+    fresh = False        # True while the factored Jacobian was built at the current iterate
     if v.jac_c[c] != bh:
-        if not _refactor(v, c, x, nu, bh, lu, piv):
+        if not _refactor(v, c, x, nu, bh, lu, piv, False):
             return False
         fresh = True
+    refreshes = 0
     nrm = _residual(v, c, x, nu, bh, r)
     for it in range(4 * MAX_NEWTON):
         v.clock[C_NEWTON] += 1.0
@@ -492,19 +503,21 @@ def _solve_component(v, c, bh, hist2, omega):
                 x[i] = xt[i]
             if fresh:
                 return False
-            if not _refactor(v, c, x, nu, bh, lu, piv):
-                return False
-            fresh = True
-            nrm = _residual(v, c, x, nu, bh, r)
-            continue
-        nrm = trial
-        if lam == 1.0 and nrm < tol:
-            return True
-        if (lam < 1.0 or it >= MAX_NEWTON) and not fresh:
-            if not _refactor(v, c, x, nu, bh, lu, piv):
-                return False
-            fresh = True
-            nrm = _residual(v, c, x, nu, bh, r)
+        else:
+            slow = trial > 0.25 * nrm
+            nrm = trial
+            if lam == 1.0 and nrm < tol:
+                return True
+            fresh = False
+            if not (lam < 1.0 or slow):
+                continue
+        if refreshes >= MAX_NEWTON:
+            return False
+        refreshes += 1     # damped, rejected or slow: rebuild the Jacobian at the current iterate
+        if not _refactor(v, c, x, nu, bh, lu, piv, True):
+            return False
+        fresh = True
+        nrm = _residual(v, c, x, nu, bh, r)
     return False
 
 

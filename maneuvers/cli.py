@@ -1,0 +1,190 @@
+"""Command line: ``semiroll bench {airspring,valve,pipe,half-suspension,raise-lower,all} --out DIR``.
+
+Each bench (pneumatics/benches.py) writes DIR/<bench>.csv with its main table, DIR/<bench>_<part>.csv for any
+further tables, DIR/<bench>.json with its metadata (set-up, seed source, assumptions, summary numbers) and
+DIR/<bench>.png (viz/bench_figures.py):
+  airspring        airspring.csv (time_s,height_m,pressure_pa,temperature_k,force_n,volume_m3),
+                   airspring_loops.csv (Figure 4-11 loops), airspring.png
+  valve            valve.csv, valve.png
+  pipe             pipe.csv (pressure step, Figure 4-20), pipe_sine.csv (Figure 4-22),
+                   pipe_attenuation.csv (Figure 4-23), pipe.png
+  half-suspension  half-suspension.csv, half-suspension.png
+  raise-lower      raise-lower.csv, raise-lower.png
+CSV files: comma separated, one header line of column names, SI units (see the column names).
+``semiroll bench airspring`` (and ``all``) accept --freq, --amp-in, --h0-in, --p0-psig, --ks. Bad option values
+exit with status 2 and a one-line message naming the option, its value and the valid range.
+"""
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+BENCH_NAMES = ("airspring", "valve", "pipe", "half-suspension", "raise-lower")
+AIRSPRING_DEFAULTS = dict(freq=0.25, amp_in=1.0, h0_in=10.5, p0_psig=70.0, ks=2.0)
+H_MIN_IN, H_MAX_IN = 7.6, 16.5        # tractor airspring polynomial range (seed Table 4-1)
+P_ATM_PSI = 101300.0 / 6894.757293168  # 14.69 psi (Gas().p_atm)
+FREQ_RANGE = (0.01, 10.0)              # Hz: 3 periods of 0.01 Hz are 300 s; 10 Hz keeps 100 steps per period
+P0_MAX_PSIG = 250.0
+KS_MAX = 1e9
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (status 2), no usage dump."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+class OptionError(ValueError):
+    pass
+
+
+def _fmt(x):
+    return f"{x:g}"
+
+
+def _check_airspring_options(args):
+    """Range checks of the airspring overrides; returns the keyword arguments of benches.airspring()."""
+    vals = {k: (getattr(args, k) if getattr(args, k) is not None else d) for k, d in AIRSPRING_DEFAULTS.items()}
+    f, amp, h0, p0, ks = (vals[k] for k in ("freq", "amp_in", "h0_in", "p0_psig", "ks"))
+    if not (FREQ_RANGE[0] <= f <= FREQ_RANGE[1]):
+        raise OptionError(f"--freq = {_fmt(f)} Hz is out of range: valid range is "
+                          f"{_fmt(FREQ_RANGE[0])} <= freq <= {_fmt(FREQ_RANGE[1])} Hz")
+    amp_max = (H_MAX_IN - H_MIN_IN) / 2.0
+    if not (0.0 < amp <= amp_max):
+        raise OptionError(f"--amp-in = {_fmt(amp)} in is out of range: valid range is 0 < amp <= {_fmt(amp_max)} in")
+    lo, hi = H_MIN_IN + amp, H_MAX_IN - amp
+    if not (lo <= h0 <= hi):
+        raise OptionError(f"--h0-in = {_fmt(h0)} in is out of range: valid range is {_fmt(lo)} <= h0 <= {_fmt(hi)} in "
+                          f"(airspring range {H_MIN_IN:g}..{H_MAX_IN:g} in minus the {_fmt(amp)}-in amplitude)")
+    if not (-P_ATM_PSI < p0 <= P0_MAX_PSIG):
+        raise OptionError(f"--p0-psig = {_fmt(p0)} psig is out of range: valid range is {-P_ATM_PSI:.2f} < p0 <= "
+                          f"{_fmt(P0_MAX_PSIG)} psig (absolute pressure must be positive)")
+    if not (0.0 <= ks <= KS_MAX):
+        raise OptionError(f"--ks = {_fmt(ks)} W/K is out of range: valid range is 0 <= ks <= {_fmt(KS_MAX)} W/K")
+    return vals
+
+
+def _write_csv(path, res):
+    np.savetxt(path, res.table(), delimiter=",", header=",".join(res.names), comments="", fmt="%.10g")
+    return path
+
+
+def _json_safe(x):
+    if isinstance(x, dict):
+        return {str(k): _json_safe(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_json_safe(v) for v in x]
+    if isinstance(x, (np.floating, float)):
+        x = float(x)
+        return x if math.isfinite(x) else str(x)
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, (str, int, bool)) or x is None:
+        return x
+    return str(x)
+
+
+def _write_json(path, meta):
+    path.write_text(json.dumps(_json_safe(meta), indent=1))
+    return path
+
+
+def run_bench(name, out, airspring_kw=None):
+    """Run one bench and write its files into `out`; returns the list of written paths."""
+    from pneumatics import benches as B
+    from viz import bench_figures as V
+    out = Path(out)
+    written = []
+
+    def csv(tag, res):
+        written.append(_write_csv(out / f"{tag}.csv", res))
+
+    if name == "airspring":
+        res = B.airspring(**(airspring_kw or {}))
+        loops = B.airspring_loops()
+        csv("airspring", res)
+        csv("airspring_loops", loops)
+        written.append(_write_json(out / "airspring.json", {"airspring": res.meta, "loops": loops.meta}))
+        written.append(Path(V.airspring_figure(res, out / "airspring.png", loops=loops)))
+    elif name == "valve":
+        res = B.valve()
+        csv("valve", res)
+        written.append(_write_json(out / "valve.json", res.meta))
+        written.append(Path(V.valve_figure(res, out / "valve.png")))
+    elif name == "pipe":
+        r = B.pipe()
+        csv("pipe", r["step"])
+        csv("pipe_sine", r["sine"])
+        csv("pipe_attenuation", r["attenuation"])
+        written.append(_write_json(out / "pipe.json", {k: v.meta for k, v in r.items()}))
+        written.append(Path(V.pipe_figure(r["step"], r["sine"], r["attenuation"], out / "pipe.png")))
+    elif name == "half-suspension":
+        res = B.half_suspension()
+        csv("half-suspension", res)
+        written.append(_write_json(out / "half-suspension.json", res.meta))
+        written.append(Path(V.half_suspension_figure(res, out / "half-suspension.png")))
+    elif name == "raise-lower":
+        res = B.raise_lower()
+        csv("raise-lower", res)
+        written.append(_write_json(out / "raise-lower.json", res.meta))
+        written.append(Path(V.raise_lower_figure(res, out / "raise-lower.png")))
+    else:
+        raise ValueError(f"bench {name!r} is not known: valid benches are {list(BENCH_NAMES)}")
+    return written
+
+
+def build_parser():
+    p = _Parser(prog="semiroll", description="Heavy-truck air-suspension simulator (seed dissertation chapter 4 "
+                                             "benches).")
+    sub = p.add_subparsers(dest="command", required=True, metavar="{bench}")
+    b = sub.add_parser("bench", help="run a pneumatic testing bench and write CSV/JSON/PNG files",
+                       description="Run a seed chapter-4 testing bench; files go to --out.")
+    b.add_argument("name", choices=BENCH_NAMES + ("all",), help="bench to run")
+    b.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing)")
+    g = b.add_argument_group("airspring bench overrides (airspring and all only)")
+    g.add_argument("--freq", type=float, help=f"excitation frequency, Hz (default 0.25; {FREQ_RANGE[0]:g}..{FREQ_RANGE[1]:g})")
+    g.add_argument("--amp-in", type=float, help="height amplitude, in (default 1.0)")
+    g.add_argument("--h0-in", type=float, help="mean height, in (default 10.5; 7.6 + amp .. 16.5 - amp)")
+    g.add_argument("--p0-psig", type=float, help="initial pressure, psig (default 70; > -14.69)")
+    g.add_argument("--ks", type=float, help="heat-transfer coefficient k_as S_as, W/K (default 2; 0 = adiabatic)")
+    return p
+
+
+def main(argv=None):
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command != "bench":   # pragma: no cover - argparse enforces the choice
+        parser.error(f"unknown command {args.command!r}")
+    overrides = [k for k in AIRSPRING_DEFAULTS if getattr(args, k) is not None]
+    if overrides and args.name not in ("airspring", "all"):
+        opt = "--" + overrides[0].replace("_", "-")
+        parser.error(f"{opt} applies only to the airspring bench (got bench {args.name!r})")
+    try:
+        kw = _check_airspring_options(args)
+    except OptionError as e:
+        parser.error(str(e))
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        parser.error(f"--out = {args.out!r} cannot be created: {e.strerror}")
+    names = BENCH_NAMES if args.name == "all" else (args.name,)
+    from pneumatics.network import PneumaticStepError
+    for name in names:
+        try:
+            files = run_bench(name, out, airspring_kw=kw)
+        except PneumaticStepError as e:
+            print(f"semiroll: bench {name} failed: {e}", file=sys.stderr)
+            return 1
+        except ValueError as e:
+            parser.error(f"bench {name}: {e}")
+        print(f"bench {name}: wrote " + ", ".join(str(f) for f in files))
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
