@@ -94,39 +94,58 @@ class AirspringType:
         return h
 
 
-@nb.njit(cache=True, inline="always")
-def _horner(c, x):
+@nb.njit(cache=True)
+def _horner(c, o, x):
     y = 0.0
-    for k in range(c.shape[0]):
-        y = y * x + c[k]
+    for k in range(NCOEF):
+        y = y * x + c[o + k]
     return y
 
 
-@nb.njit(cache=True, inline="always")
-def _horner_d(c, x):
-    n = c.shape[0]
+@nb.njit(cache=True)
+def _horner_d(c, o, x):
     y = 0.0
-    for k in range(n - 1):
-        y = y * x + c[k] * (n - 1 - k)
+    for k in range(NCOEF - 1):
+        y = y * x + c[o + k] * (NCOEF - 1 - k)
     return y
+
+
+# Flat forms: c[o:o + 2 NCOEF] holds the area row then the volume row of AirspringType.coeffs() (the solver's
+# parameter array); the 2-D forms below take coeffs() itself.
+@nb.njit(cache=True)
+def area_flat(c, o, h):
+    """Effective area A_e(h), m^2 (h in m)."""
+    return IN2 * _horner(c, o, h / IN)
+
+
+@nb.njit(cache=True)
+def volume_flat(c, o, h):
+    """Volume V(h), m^3."""
+    return IN3 * _horner(c, o + NCOEF, h / IN)
+
+
+@nb.njit(cache=True)
+def dvolume_dh_flat(c, o, h):
+    """dV/dh, m^2."""
+    return IN2 * _horner_d(c, o + NCOEF, h / IN)
 
 
 @nb.njit(cache=True)
 def area(coeffs, h):
     """Effective area A_e(h) in m^2 (coeffs: AirspringType.coeffs(); h in m)."""
-    return IN2 * _horner(coeffs[0], h / IN)
+    return area_flat(coeffs.ravel(), 0, h)
 
 
 @nb.njit(cache=True)
 def volume(coeffs, h):
     """Volume V(h) in m^3."""
-    return IN3 * _horner(coeffs[1], h / IN)
+    return volume_flat(coeffs.ravel(), 0, h)
 
 
 @nb.njit(cache=True)
 def dvolume_dh(coeffs, h):
     """dV/dh in m^2."""
-    return IN2 * _horner_d(coeffs[1], h / IN)
+    return dvolume_dh_flat(coeffs.ravel(), 0, h)
 
 
 @nb.njit(cache=True)

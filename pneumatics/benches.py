@@ -1,7 +1,7 @@
 """Simulation "testing benches" of the pneumatic components and subsystems (seed chapter 4), pure computation.
 
 Every bench returns a BenchResult: a dict of equal-length numpy columns (SI units, names carry the unit:
-_s, _m, _pa (absolute unless named _pag), _k, _n, _m3, _kgs) with a ``meta`` dict holding the set-up, the seed
+_s, _m, _pa (absolute), _k, _n, _m3, _m2, _kgs) with a ``meta`` dict holding the set-up, the seed
 source, every assumed number and a few summary figures. Plotting is in viz/bench_figures.py, file output in
 maneuvers/cli.py.
 
@@ -18,6 +18,9 @@ Benches (seed section / figures):
 
 Gas constants are the seed's (Table 4-2 / B-2 / C-2, pneumatics.gas.Gas): R = 287 J/(kg K), gamma = 1.38,
 p_atm = 101300 Pa, T_0 = T_ext = 293.15 K. Seed gauge pressures are taken relative to that p_atm.
+Numerics: every bench advances its Network with fixed steps (1 ms unless stated) through _Stepper, which retakes
+a failed step as ten shorter ones (counted in meta['step_splits']); networks with pipes use
+newton_tol = PIPE_NEWTON_TOL = 1e-10 instead of the solver default (see there).
 """
 import dataclasses
 
@@ -25,7 +28,7 @@ import numpy as np
 
 from .airspring import TRACTOR_AIRSPRING, area
 from .gas import Gas
-from .layout import (PIPE_GEOMETRY, PORT_VOLUME, Airspring, Boundary, Chamber, CheckValve, Layout, LevelingValve,
+from .layout import (PIPE_GEOMETRY, Airspring, Boundary, Chamber, CheckValve, Layout, LevelingValve,
                      MassSource, Pipe, spring_name)
 from .leveling_valve import BARKSDALE_52321, HADLEY_500, table_lookup
 from .network import Network, PneumaticStepError
@@ -40,6 +43,11 @@ SUPPLY_GAUGE = 120.0 * PSI       # Pa gauge, seed Table B-2 / C-2
 UNSPRUNG_MASS = 1000.0 * LBF / G0   # kg per axle end, seed Table B-1 (rear unsprung weight 1000 lbf/suspension)
 TIRE_STIFFNESS = 10500.0 * LBF / IN  # N/m per axle end, seed Table B-1 (rear unsprung stiffness 10500 lbf/in)
 DAMPER = 31.0e3                  # N s/m per damper, seed Table C-1 (drive axles)
+# Newton tolerance of the networks with pipes. The solver's default (1e-12 on the mass/energy-scaled residual) sits
+# at the round-off floor of short, well-conducting pipe segments (0.2 m of 10.16 mm bore near equilibrium:
+# dt * G * eps * p / m ~ 1e-12), which forces ~64 internal substeps per step there; 1e-10 gives the same
+# pressures to ~1e-11 relative (pipe_step end pressures) at a fraction of the cost.
+PIPE_NEWTON_TOL = 1e-10
 
 
 class BenchResult(dict):
@@ -64,10 +72,11 @@ class BenchResult(dict):
 class _Stepper:
     """Network.step with a retry: if a step fails (PneumaticStepError, state left at the step start) it is retaken
     as `split` steps of dt/split with the inputs interpolated linearly from the previous ones, recursively up to
-    `max_depth` levels. Work-around for the solver's simplified Newton stalling on sharp flow transients (a pipe
-    segment going from rest to turbulent flow within one step: the Jacobian from the rest state is never
-    rebuilt, so the chord iteration creeps and hits its iteration limit even at 64 internal substeps).
-    `splits` counts the retried steps (reported in the benches' meta)."""
+    `max_depth` levels. Work-around for steps the solver cannot complete even with its 64 internal substeps: seen
+    with short pipe segments (0.1-0.2 m of 10.16 mm bore) whose flow passes through the laminar-turbulent
+    transition (Re 4000 -> 2000, e.g. pipe_step 10.16 mm x 2 m at t = 1.956 s as the tank nears the source
+    pressure) and, with earlier solver versions, on a pipe segment going from rest to turbulent flow in one step.
+    Splitting changes nothing when no step fails; `splits` counts the retried steps (reported in the meta)."""
 
     def __init__(self, net, heights=(), deflections=(), split=10, max_depth=4):
         self.net = net
@@ -124,7 +133,7 @@ def airspring(freq=0.25, amp_in=1.0, h0_in=10.5, p0_psig=70.0, ks=2.0, periods=3
     293.15 K, gamma = 1.38, R = 287 J/(kg K), p_atm = 101300 Pa; heat transfer k_as S_as = 2 W/K (seed §4.2.4;
     kS = 0 is adiabatic, a very large kS isothermal). Integration: Network.step at dt = 1 ms for `periods`
     periods (number of steps = round(periods / (f dt))), samples at every step including t = 0.
-    (Table 4-2 lists A_0 = 75 in^2; the effective area here is the eq. 43 fit, 72.0 in^2 at 10.5 in.)
+    (Table 4-2 lists A_0 = 75 in^2; the effective area here is the eq. 43 fit, 69.5 in^2 at 10.5 in.)
 
     Columns: time_s, height_m, pressure_pa (absolute), temperature_k, force_n (eq. 16, (p - p_atm) A_e(h) plus the
     end stop, which stays inactive inside 7.6..16.5 in), volume_m3.
@@ -305,7 +314,7 @@ def pipe_step(cases=PIPE_STEP_CASES, p_step_psig=100.0, t_step=0.1, t_end=3.0, d
     t50, t90, gap, splits = {}, {}, {}, {}
     for D, L in cases:
         lay = _tank_pipe_layout(D, L, segments, "boundary")
-        net = Network(lay, gas)
+        net = Network(lay, gas, newton_tol=PIPE_NEWTON_TOL)
         net.initialize([], [])
         it = net.node_index("tank")
         p = np.empty(n + 1)
@@ -334,7 +343,7 @@ def pipe_step(cases=PIPE_STEP_CASES, p_step_psig=100.0, t_step=0.1, t_end=3.0, d
 
 def _run_sine(D, L, freq, amp, t_end, dt, segments, p0, gas):
     lay = _tank_pipe_layout(D, L, segments, "source", p_charge=p0)
-    net = Network(lay, gas)
+    net = Network(lay, gas, newton_tol=PIPE_NEWTON_TOL)
     net.initialize([], [])                     # every node takes the 'charge' pressure behind the check valve
     net.set_boundary("charge", p=gas.p_atm)    # ... which then stays shut (tank above it)
     if abs(net.pressures[net.node_index("tank")] - p0) > 1e-6 * p0:
@@ -511,7 +520,7 @@ def half_suspension(p0_psig=70.0, bump_in=3.0, bump_duration=0.06, t_bump=0.5, d
     valve_deflection_m (sensed mean), force_mid_n, force_rear_n, tire_force_mid_n, tire_force_rear_n.
     """
     lay = half_suspension_layout(gas=gas)
-    net = Network(lay, gas)
+    net = Network(lay, gas, newton_tol=PIPE_NEWTON_TOL)
     h_d = TRACTOR_AIRSPRING.design_height
     p0 = gas.psig(p0_psig)
     net.initialize([h_d, h_d], [p0, p0], deflections=0.0)
@@ -535,7 +544,8 @@ def half_suspension(p0_psig=70.0, bump_in=3.0, bump_duration=0.06, t_bump=0.5, d
         z = z + dt * v
         xv[k] = 0.5 * (z[0] + z[1])
         F = stp.step(dt, h_d - z, -v, xv[k:k + 1]).copy()
-        out["z"][k], out["p"][k], out["F"][k], out["Ft"][k] = z, net.spring_pressures, F, Ft
+        out["z"][k], out["p"][k], out["F"][k] = z, net.spring_pressures, F
+        out["Ft"][k] = np.maximum(0.0, F_t0 + k_t * (road[:, k] - z))   # tire force at the new state
         mdot[k] = net.valve_flows[0]
     p = out["p"]
     k_mid = (t >= t_bump) & (t <= t_bump + delay)
@@ -595,7 +605,7 @@ def triangle(t, peak, t_peak, t_end):
 
 def _lever_run(cmd, t, dt, m_s, c_total, p0, gas):
     lay = raise_lower_layout(gas=gas)
-    net = Network(lay, gas)
+    net = Network(lay, gas, newton_tol=PIPE_NEWTON_TOL)
     h_d = TRACTOR_AIRSPRING.design_height
     ns = len(lay.airsprings)
     net.initialize(np.full(ns, h_d), np.full(ns, p0), deflections=0.0)

@@ -23,7 +23,7 @@ import numba as nb
 import numpy as np
 
 from .units import IN
-from .validate import require_nonnegative, require_positive, require_range
+from .validate import require_positive, require_range
 
 MM2 = 1e-6
 
@@ -117,24 +117,22 @@ VALVE_TYPES = {t.name: t for t in (HADLEY_500, BARKSDALE_52321)}
 
 
 @nb.njit(cache=True)
-def table_lookup(tab, row, y):
-    """Linear interpolation of tab[row] at tab[0] = y, held constant beyond the ends."""
-    x = tab[0]
-    n = x.shape[0]
-    if y <= x[0]:
-        return tab[row, 0]
-    if y >= x[n - 1]:
-        return tab[row, n - 1]
+def table_lookup_flat(t, o, n, row, y):
+    """Linear interpolation of row `row` of the (3, n) table stored row-major at t[o:o + 3n], at x = y (row 0),
+    held constant beyond the ends."""
+    if y <= t[o]:
+        return t[o + row * n]
+    if y >= t[o + n - 1]:
+        return t[o + row * n + n - 1]
     k = 0
-    while x[k + 1] < y:
+    while t[o + k + 1] < y:
         k += 1
-    t = (y - x[k]) / (x[k + 1] - x[k])
-    return tab[row, k] + t * (tab[row, k + 1] - tab[row, k])
+    w = (y - t[o + k]) / (t[o + k + 1] - t[o + k])
+    a = t[o + row * n + k]
+    return a + w * (t[o + row * n + k + 1] - a)
 
 
-def validate_rod_offset(name, value):
-    return require_range(name, value, -3.0 * IN, 3.0 * IN, "m")
-
-
-def validate_area(name, value):
-    return require_nonnegative(name, value, "m^2")
+@nb.njit(cache=True)
+def table_lookup(tab, row, y):
+    """table_lookup_flat on a (3, n) table (ValveType.table())."""
+    return table_lookup_flat(tab.ravel(), 0, tab.shape[1], row, y)

@@ -8,6 +8,7 @@ Compilation (no physics here, only bookkeeping):
   * connected components of the internal nodes are the independent sub-networks the solver handles one by one.
 """
 import math
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -28,7 +29,7 @@ class PneumaticStepError(RuntimeError):
 class Network:
     """A compiled pneumatic network with its state. `arrays` = (ip, fp, st, wk) for numba callers."""
 
-    def __init__(self, layout: Layout, gas: Gas = Gas(), newton_tol=1e-12):
+    def __init__(self, layout: Layout, gas: Gas = Gas(), newton_tol=1e-8):
         layout.validate()
         self.layout = layout
         self.gas = gas
@@ -148,7 +149,7 @@ class Network:
             vpar += [v.type.omega, v.type.zeta, v.type.gain, v.rod_offset]
         field_data = {
             "sizes": [nn, nb, nbr, ns, nv, nc, len(sources)],
-            "node_spring": spring_of, "node_comp": comp_of, "node_local": node_local,
+            "node_comp": comp_of, "node_local": node_local,
             "br_kind": [d["kind"] for d in br], "br_a": [d["a"] for d in br], "br_b": [d["b"] for d in br],
             "br_mode": [d["mode"] for d in br], "br_valve": [d["valve"] for d in br],
             "br_src": [d["src"] for d in br],
@@ -167,15 +168,15 @@ class Network:
             "spr_coef": np.concatenate(spr_coef) if spr_coef else [], "spr_lim": spr_lim, "vlv_par": vpar,
             "vlv_tab": np.concatenate([t.ravel() for t in tabs]) if tabs else [],
         }
-        n_backup = 6 * nn + 4 * nv + 2 * nv + 2 * nbr + S.N_CLOCK
         lengths = {
             "clock": S.N_CLOCK, "m": nn, "U": nn, "m1": nn, "U1": nn, "bnd_p": nb, "bnd_T": nb,
             "src_mdot": len(sources), "h_in": ns, "hd_in": ns, "x_in": nv, "spool": 4 * nv, "vlv_state": 2 * nv,
-            "br_mdot": nbr, "br_cum": nbr, "jac_c": nc, "lu": int(field_data["comp_lu_ptr"][-1]), "piv": 2 * nn,
-            "node_p": nn, "node_T": nn, "node_V": nn, "node_dV": nn, "br_aeff": nbr,
-            "x": 2 * maxc, "xn": 2 * maxc, "cvec": 2 * maxc, "xref": 2 * maxc, "res": 2 * maxc, "dx": 2 * maxc,
-            "dfl": nbr, "sub_h": ns, "sub_hd": ns, "sub_x": nv, "backup": n_backup, "stp": 2 * maxc, "vol": nn, "vol1": nn,
+            "br_mdot": nbr, "br_cum": nbr, "jac_c": nc, "lu": int(field_data["comp_lu_ptr"][-1]), "piv": 2 * nn, "jref": 2 * nn,
+            "node_p": nn, "node_T": nn, "node_V": nn, "node_dV": nn, "br_aeff": nbr, "dfl": nbr,
+            "x": 2 * maxc, "xt": 2 * maxc, "cvec": 2 * maxc, "xref": 2 * maxc, "f": 2 * maxc, "r": 2 * maxc,
+            "stp": 2 * maxc, "sub_h": ns, "sub_hd": ns, "sub_x": nv, "vol": nn, "vol1": nn,
         }
+        lengths["backup"] = sum(lengths[f] for f in S.BACKUP_FIELDS)
         header = 2 * len(S.FIELDS)
         offs = {"i": header, "f": 0, "s": 0, "w": 0}
         hdr = np.zeros(header, np.int64)
@@ -193,7 +194,8 @@ class Network:
         self.fp = np.concatenate(chunks["f"] + [np.zeros(1)])
         self.st = np.concatenate(chunks["s"] + [np.zeros(1)])
         self.wk = np.concatenate(chunks["w"] + [np.zeros(1)])
-        self.v = S.unpack(self.ip, self.fp, self.st, self.wk)
+        self.v = SimpleNamespace(**S.views(self.ip, self.fp, self.st, self.wk))
+        self._spring_of = np.array(spring_of, np.int64)
         self.v.bnd_p[:] = [b.p for b in lay.boundaries]
         self.v.bnd_T[:] = [b.T for b in lay.boundaries]
         self.node_names = names
@@ -241,7 +243,7 @@ class Network:
         v.h_in[:] = h
         v.hd_in[:] = 0.0
         v.x_in[:] = x
-        S.update_geometry(v, v.h_in, v.hd_in)
+        S.update_geometry(*self.arrays, v.h_in, v.hd_in)
         cv = self.gas.cv
         v.m[:] = p_node * v.node_V / (self.gas.R * T0)
         v.U[:] = v.m * cv * T0
@@ -254,12 +256,12 @@ class Network:
             y = par[S.V_GAIN] * (x[j] + par[S.V_OFFSET])
             v.spool[4 * j:4 * j + 4] = [y, 0.0, y, 0.0]
         v.vlv_state[:] = 0.0
-        S.update_areas(v)
+        S.update_areas(*self.arrays)
         v.br_mdot[:] = 0.0
         v.br_cum[:] = 0.0
         v.jac_c[:] = 0.0
         v.clock[:] = 0.0
-        S.spring_forces(v, v.h_in, v.hd_in, self.forces)
+        S.spring_forces(*self.arrays, v.h_in, v.hd_in, self.forces)
         self.initialized = True
         return self
 
@@ -281,7 +283,7 @@ class Network:
             groups.setdefault(find(i), []).append(i)
         p = np.full(nn, self.gas.p_atm)
         for members in groups.values():
-            springs = [v.node_spring[i] for i in members if v.node_spring[i] >= 0]
+            springs = [self._spring_of[i] for i in members if self._spring_of[i] >= 0]
             if springs:
                 p[members] = np.mean(p_springs[springs])
                 continue
@@ -312,7 +314,7 @@ class Network:
         if saved.shape != self.st.shape:
             raise ValueError("saved state does not belong to this network")
         self.st[:] = saved
-        S.update_geometry(self.v, self.v.h_in, self.v.hd_in)
+        S.update_geometry(*self.arrays, self.v.h_in, self.v.hd_in)
 
     # ---------------------------------------------------------------------------------------------- inspection
     def spring_index(self, name):

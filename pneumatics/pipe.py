@@ -57,22 +57,17 @@ def transition_coefficients(rel_rough):
 
 
 @nb.njit(cache=True)
-def reynolds_from_lambda2(lam2, rel_rough, tc):
-    """Re as a function of lambda2 = ff Re^2: laminar, Hermite transition, Colebrook (tc from transition_coefficients)."""
+def reynolds_lam2(lam2, rel_rough, x1, y1, s1, x2, y2, s2):
+    """Re as a function of lambda2 = ff Re^2: laminar, Hermite transition, Colebrook; (x1, y1, s1, x2, y2, s2)
+    from transition_coefficients. Scalar arguments only: this is the hot path."""
     if lam2 <= 0.0:
         return 0.0
-    x1 = tc[0]
-    x2 = tc[3]
     x = math.log(lam2)
     if x <= x1:
         return lam2 / 64.0
     if x >= x2:
         s = math.sqrt(lam2)
         return -2.0 * s * math.log10(2.51 / s + 0.27 * rel_rough)
-    y1 = tc[1]
-    s1 = tc[2]
-    y2 = tc[4]
-    s2 = tc[5]
     dx = x2 - x1
     t = (x - x1) / dx
     t2 = t * t
@@ -82,12 +77,24 @@ def reynolds_from_lambda2(lam2, rel_rough, tc):
 
 
 @nb.njit(cache=True)
-def pipe_mdot(D, L, rel_rough, tc, pa, Ta, pb, Tb, R, mu):
+def pipe_flow(D, L, rel_rough, x1, y1, s1, x2, y2, s2, pa, Ta, pb, Tb, R, mu):
     """Signed mass flow a -> b (kg/s) through a pipe segment of bore D and length L (m); mu in Pa s."""
     dp = pa - pb
     if dp == 0.0:
         return 0.0
     rho = 0.5 * (pa / (R * Ta) + pb / (R * Tb))
     lam2 = abs(dp) * 2.0 * D * D * D * rho / (L * mu * mu)
-    m = reynolds_from_lambda2(lam2, rel_rough, tc) * mu * math.pi * D * 0.25
+    m = reynolds_lam2(lam2, rel_rough, x1, y1, s1, x2, y2, s2) * mu * math.pi * D * 0.25
     return m if dp > 0.0 else -m
+
+
+@nb.njit(cache=True)
+def reynolds_from_lambda2(lam2, rel_rough, tc):
+    """reynolds_lam2 with the transition coefficients as one array tc = transition_coefficients(eps/D)."""
+    return reynolds_lam2(lam2, rel_rough, tc[0], tc[1], tc[2], tc[3], tc[4], tc[5])
+
+
+@nb.njit(cache=True)
+def pipe_mdot(D, L, rel_rough, tc, pa, Ta, pb, Tb, R, mu):
+    """pipe_flow with the transition coefficients as one array tc = transition_coefficients(eps/D)."""
+    return pipe_flow(D, L, rel_rough, tc[0], tc[1], tc[2], tc[3], tc[4], tc[5], pa, Ta, pb, Tb, R, mu)

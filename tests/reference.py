@@ -2,6 +2,7 @@
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from pneumatics import solver as S
 from pneumatics.network import Network
 from pneumatics.units import IN, PSI
 
@@ -36,8 +37,8 @@ class Drive:
         return self.x0 + self.xamp * np.sin(2 * np.pi * self.xfreq * t)
 
 
-def make_network(layout, drive, p_gauge_psi=70.0):
-    net = Network(layout)
+def make_network(layout, drive, p_gauge_psi=70.0, newton_tol=None):
+    net = Network(layout) if newton_tol is None else Network(layout, newton_tol=newton_tol)
     net.initialize(drive.heights(0.0), net.gas.p_atm + p_gauge_psi * PSI, drive.deflections(0.0))
     return net
 
@@ -75,7 +76,6 @@ def run_reference(layout, drive, t_eval, p_gauge_psi=70.0, rtol=1e-9):
     p = np.empty_like(m)
     T = U / (ref.gas.cv * m)
     for k, t in enumerate(t_eval):
-        from pneumatics import solver as S
-        S.update_geometry(ref.v, drive.heights(t), drive.rates(t))
+        S.update_geometry(*ref.arrays, drive.heights(t), drive.rates(t))
         p[:, k] = (ref.gas.gamma - 1.0) * U[:, k] / ref.v.node_V[nodes]
     return p.T, T.T

@@ -14,6 +14,9 @@ from pneumatics.units import IN, PSI
 from reference import Drive, make_network, run_reference, run_stepper
 
 T_END = 1.5
+# Order-of-accuracy tests measure the integrator, so the Newton error (which accumulates over the steps at the
+# default tolerance's level, ~1e-3 Pa) is pushed well below the discretisation error they resolve.
+TIGHT = 1e-12
 
 
 def drive_for(kind, x0=0.0, xamp=0.6 * IN):
@@ -57,7 +60,7 @@ def test_second_order_when_smooth(kind):
     p_ref, _ = run_reference(lay, d, t_ref)
     errs = []
     for dt in (2e-3, 1e-3, 5e-4):
-        ts, ps, _ = run_stepper(make_network(lay, d), d, dt, t_ref[-1])
+        ts, ps, _ = run_stepper(make_network(lay, d, newton_tol=TIGHT), d, dt, t_ref[-1])
         errs.append(np.abs(ps[::int(round(2e-3 / dt))] - p_ref).max())
     rates = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
     assert np.all(rates > 1.9), (errs, rates)
@@ -77,7 +80,7 @@ def test_second_order_single_spring_with_heat_exchange():
     p_ref = (net0.gas.gamma - 1.0) * sol.y[1] / V
     errs = []
     for dt in (2e-3, 1e-3, 5e-4):
-        net = _single_spring(2.0)
+        net = _single_spring(2.0, newton_tol=TIGHT)
         ps = [net.spring_pressures[0]]
         for i in range(1, int(round(4.0 / dt)) + 1):
             net.step(dt, [h(i * dt)], [hd(i * dt)])
@@ -143,7 +146,7 @@ def test_energy_balance():
     dt = 1e-4
     # t = 0 values: no flow, no heat, p dV from the initial rates
     v = net.v
-    S.update_geometry(v, d.heights(0.0), d.rates(0.0))
+    S.update_geometry(*net.arrays, d.heights(0.0), d.rates(0.0))
     rows.append((0.0, -np.sum(net.pressures * v.node_dV), 0.0))
     run_stepper(net, d, dt, 1.0, record)
     rows = np.array(rows)
@@ -154,10 +157,10 @@ def test_energy_balance():
     assert abs(dU - (H + W + Q)) <= 2e-5 * scale
 
 
-def _single_spring(kS, h0=10.5 * IN):
+def _single_spring(kS, h0=10.5 * IN, newton_tol=1e-8):
     t = dataclasses.replace(TRACTOR_AIRSPRING, kS=kS)
     lay = Layout("spring", airsprings=[Airspring("s", t)], boundaries=[Boundary("atm", 101300.0)])
-    net = Network(lay)
+    net = Network(lay, newton_tol=newton_tol)
     net.initialize([h0], 101300.0 + 70 * PSI)
     return net
 
