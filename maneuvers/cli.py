@@ -22,10 +22,14 @@ from pathlib import Path
 
 import numpy as np
 
+from pneumatics.airspring import TRACTOR_AIRSPRING
+from pneumatics.gas import Gas
+from pneumatics.units import IN, PSI
+
 BENCH_NAMES = ("airspring", "valve", "pipe", "half-suspension", "raise-lower")
 AIRSPRING_DEFAULTS = dict(freq=0.25, amp_in=1.0, h0_in=10.5, p0_psig=70.0, ks=2.0)
-H_MIN_IN, H_MAX_IN = 7.6, 16.5        # tractor airspring polynomial range (seed Table 4-1)
-P_ATM_PSI = 101300.0 / 6894.757293168  # 14.69 psi (Gas().p_atm)
+H_MIN_IN, H_MAX_IN = TRACTOR_AIRSPRING.h_min / IN, TRACTOR_AIRSPRING.h_max / IN   # seed Table 4-1 range
+P_ATM_PSI = Gas().p_atm / PSI          # 14.69 psi
 FREQ_RANGE = (0.01, 10.0)              # Hz: 3 periods of 0.01 Hz are 300 s; 10 Hz keeps 100 steps per period
 P0_MAX_PSIG = 250.0
 KS_MAX = 1e9

@@ -18,9 +18,7 @@ Benches (seed section / figures):
 
 Gas constants are the seed's (Table 4-2 / B-2 / C-2, pneumatics.gas.Gas): R = 287 J/(kg K), gamma = 1.38,
 p_atm = 101300 Pa, T_0 = T_ext = 293.15 K. Seed gauge pressures are taken relative to that p_atm.
-Numerics: every bench advances its Network with fixed steps (1 ms unless stated) through _Stepper, which retakes
-a failed step as ten shorter ones (counted in meta['step_splits']); networks with pipes use
-newton_tol = PIPE_NEWTON_TOL = 1e-10 instead of the solver default (see there).
+Numerics: every bench advances its Network with fixed steps (1 ms unless stated) at the solver's defaults.
 """
 import dataclasses
 
@@ -31,12 +29,12 @@ from .gas import Gas
 from .layout import (PIPE_GEOMETRY, Airspring, Boundary, Chamber, CheckValve, Layout, LevelingValve,
                      MassSource, Pipe, spring_name)
 from .leveling_valve import BARKSDALE_52321, HADLEY_500, table_lookup
-from .network import Network, PneumaticStepError
+from .network import Network
 from .orifice import CQ_PERRY, orifice_mdot, regularization_level
 from .units import G0, GALLON, IN, LB, LBF, PSI
 from .validate import require_nonnegative, require_positive, require_range
 
-SEED = "/work/shared/seed/000_5329cf1593232c88.txt (dissertation, chapter 4, Appendices B/C)"
+SEED = "seed dissertation (shared/seed/000_5329cf1593232c88.txt), chapter 4 and Appendices B/C"
 BORE_BALANCED = 0.01016          # m, 0.4 in, seed Table B-2 / C-2 / 4-3
 TANK_6GAL = 6.0 * GALLON         # m^3, seed §4.4.1 / §4.4.2
 SUPPLY_GAUGE = 120.0 * PSI       # Pa gauge, seed Table B-2 / C-2
@@ -47,7 +45,6 @@ DAMPER = 31.0e3                  # N s/m per damper, seed Table C-1 (drive axles
 # at the round-off floor of short, well-conducting pipe segments (0.2 m of 10.16 mm bore near equilibrium:
 # dt * G * eps * p / m ~ 1e-12), which forces ~64 internal substeps per step there; 1e-10 gives the same
 # pressures to ~1e-11 relative (pipe_step end pressures) at a fraction of the cost.
-PIPE_NEWTON_TOL = 1e-10
 
 
 class BenchResult(dict):
@@ -67,46 +64,6 @@ class BenchResult(dict):
     def table(self):
         """(n_rows, n_columns) array in column order."""
         return np.column_stack([np.asarray(v, float) for v in self.values()])
-
-
-class _Stepper:
-    """Network.step with a retry: if a step fails (PneumaticStepError, state left at the step start) it is retaken
-    as `split` steps of dt/split with the inputs interpolated linearly from the previous ones, recursively up to
-    `max_depth` levels. Work-around for steps the solver cannot complete even with its 64 internal substeps: seen
-    with short pipe segments (0.1-0.2 m of 10.16 mm bore) whose flow passes through the laminar-turbulent
-    transition (Re 4000 -> 2000, e.g. pipe_step 10.16 mm x 2 m at t = 1.956 s as the tank nears the source
-    pressure) and, with earlier solver versions, on a pipe segment going from rest to turbulent flow in one step.
-    Splitting changes nothing when no step fails; `splits` counts the retried steps (reported in the meta)."""
-
-    def __init__(self, net, heights=(), deflections=(), split=10, max_depth=4):
-        self.net = net
-        self.h = np.array(heights, float).reshape(len(net.spring_names))
-        self.r = np.zeros_like(self.h)
-        self.x = np.array(deflections, float).reshape(len(net.valve_names))
-        self.split = split
-        self.max_depth = max_depth
-        self.splits = 0
-
-    def step(self, dt, heights=(), rates=(), deflections=()):
-        h = np.array(heights, float).reshape(self.h.shape)
-        r = np.array(rates, float).reshape(self.r.shape)
-        x = np.array(deflections, float).reshape(self.x.shape)
-        self._step(dt, self.h, self.r, self.x, h, r, x, 0)
-        self.h, self.r, self.x = h, r, x
-        return self.net.forces
-
-    def _step(self, dt, h0, r0, x0, h1, r1, x1, depth):
-        try:
-            self.net.step(dt, h1, r1, x1)
-        except PneumaticStepError:
-            if depth >= self.max_depth:
-                raise
-            self.splits += 1
-            n = self.split
-            for i in range(1, n + 1):
-                wa, wb = (i - 1.0) / n, i / float(n)
-                self._step(dt / n, h0 + wa * (h1 - h0), r0 + wa * (r1 - r0), x0 + wa * (x1 - x0),
-                           h0 + wb * (h1 - h0), r0 + wb * (r1 - r0), x0 + wb * (x1 - x0), depth + 1)
 
 
 def _first_harmonic(t, x, freq):
@@ -161,9 +118,8 @@ def airspring(freq=0.25, amp_in=1.0, h0_in=10.5, p0_psig=70.0, ks=2.0, periods=3
     F = np.empty(n + 1)
     V = np.empty(n + 1)
     p[0], T[0], F[0], V[0] = net.spring_pressures[0], net.spring_temperatures[0], net.forces[0], net.spring_volumes[0]
-    stp = _Stepper(net, h[:1])
     for k in range(1, n + 1):
-        F[k] = stp.step(dt, h[k:k + 1], r[k:k + 1])[0]
+        F[k] = net.step(dt, h[k:k + 1], r[k:k + 1])[0]
         p[k] = net.spring_pressures[0]
         T[k] = net.spring_temperatures[0]
         V[k] = net.spring_volumes[0]
@@ -174,7 +130,7 @@ def airspring(freq=0.25, amp_in=1.0, h0_in=10.5, p0_psig=70.0, ks=2.0, periods=3
         assumptions=["rate dh/dt supplied analytically", "T0 = T_ext = 293.15 K (Table 4-2)",
                      "gauge pressures relative to p_atm = 101300 Pa"],
         pressure_swing_psi=float(np.ptp(p) / PSI), temperature_swing_k=float(np.ptp(T)),
-        force_swing_lbf=float(np.ptp(F) / LBF), volume_swing_in3=float(np.ptp(V) / IN ** 3), step_splits=stp.splits,
+        force_swing_lbf=float(np.ptp(F) / LBF), volume_swing_in3=float(np.ptp(V) / IN ** 3),
     )
     return BenchResult(dict(time_s=t, height_m=h, pressure_pa=p, temperature_k=T, force_n=F, volume_m3=V), meta)
 
@@ -311,18 +267,17 @@ def pipe_step(cases=PIPE_STEP_CASES, p_step_psig=100.0, t_step=0.1, t_end=3.0, d
     p_hi = gas.psig(p_step_psig)
     src = np.where(t >= t_step - 1e-12, p_hi, gas.p_atm)
     cols = {"time_s": t, "source_pa": src}
-    t50, t90, gap, splits = {}, {}, {}, {}
+    t50, t90, gap = {}, {}, {}
     for D, L in cases:
         lay = _tank_pipe_layout(D, L, segments, "boundary")
-        net = Network(lay, gas, newton_tol=PIPE_NEWTON_TOL)
+        net = Network(lay, gas)
         net.initialize([], [])
         it = net.node_index("tank")
         p = np.empty(n + 1)
         p[0] = net.pressures[it]
-        stp = _Stepper(net)
         for k in range(1, n + 1):
             net.set_boundary("src", p=src[k])   # value over the step ending at t[k]
-            stp.step(dt)
+            net.step(dt, [], [])
             p[k] = net.pressures[it]
         name = _case_name(D, L)
         cols[f"tank_pa_{name}"] = p
@@ -330,20 +285,19 @@ def pipe_step(cases=PIPE_STEP_CASES, p_step_psig=100.0, t_step=0.1, t_end=3.0, d
         for lvl, store in ((0.5, t50), (0.9, t90)):
             store[name] = float(t[np.argmax(frac >= lvl)] - t_step) if np.any(frac >= lvl) else float("inf")
         gap[name] = float(1.0 - frac[-1])
-        splits[name] = stp.splits
     meta = dict(bench="pipe_step", figure="seed Figure 4-20 (set-up Figure 4-19)", source=SEED,
                 cases=[dict(D_m=D, L_m=L, column=f"tank_pa_{_case_name(D, L)}") for D, L in cases],
                 p_step_psig=p_step_psig, t_step_s=t_step, segments=segments, dt_s=dt, tank_m3=TANK_6GAL,
                 assumptions=["step amplitude 100 psig and step time 0.1 s assumed (seed prints neither)",
                              "tank adiabatic (kS = 0), source gas at 293.15 K",
                              f"pipe in {segments} segments, volume lumped at the nodes"],
-                t50_s=t50, t90_s=t90, final_gap=gap, step_splits=splits)
+                t50_s=t50, t90_s=t90, final_gap=gap)
     return BenchResult(cols, meta)
 
 
 def _run_sine(D, L, freq, amp, t_end, dt, segments, p0, gas):
     lay = _tank_pipe_layout(D, L, segments, "source", p_charge=p0)
-    net = Network(lay, gas, newton_tol=PIPE_NEWTON_TOL)
+    net = Network(lay, gas)
     net.initialize([], [])                     # every node takes the 'charge' pressure behind the check valve
     net.set_boundary("charge", p=gas.p_atm)    # ... which then stays shut (tank above it)
     if abs(net.pressures[net.node_index("tank")] - p0) > 1e-6 * p0:
@@ -362,12 +316,10 @@ def _run_sine(D, L, freq, amp, t_end, dt, segments, p0, gas):
         out["T_out"][k] = T[up] if m >= 0.0 else T[it]
         out["T_tank"][k], out["T_in"][k] = T[it], T[ii]
     record(0)
-    stp = _Stepper(net)
     for k in range(1, n + 1):
         net.set_source("inflow", 0.5 * (q[k - 1] + q[k]))   # step-mean inflow
-        stp.step(dt)
+        net.step(dt, [], [])
         record(k)
-    out["splits"] = stp.splits
     return t, q, out
 
 
@@ -401,7 +353,7 @@ def pipe_sine(D=BORE_BALANCED, L=2.032, freq=0.25, amp_lbs=0.0088, p0_psig=43.3,
                 outlet_amplitude_ratio=_first_harmonic(t[sel][:-1], o["m_out"][sel][:-1], freq) / amp,
                 inlet_pressure_swing_psi=float(np.ptp(o["p_in"]) / PSI),
                 outlet_pressure_swing_psi=float(np.ptp(o["p_out"]) / PSI),
-                outlet_temperature_swing_k=float(np.ptp(o["T_out"])), step_splits=o["splits"])
+                outlet_temperature_swing_k=float(np.ptp(o["T_out"])))
     return BenchResult(dict(time_s=t, inflow_kgs=q, inlet_pa=o["p_in"], outlet_pa=o["p_out"],
                             outlet_mdot_kgs=o["m_out"], outlet_temperature_k=o["T_out"],
                             tank_temperature_k=o["T_tank"], inlet_temperature_k=o["T_in"]), meta)
@@ -419,8 +371,7 @@ def pipe_attenuation(lengths=(1.0, 2.0, 4.0, 6.0, 8.0, 10.0, 15.0, 20.0), freqs=
     at the seed's 0.25 Hz and at 5 Hz (assumed: a higher frequency where the pipe's resistance makes the
     attenuation frequency dependent; at 0.25 Hz the pipe is quasi-static and the ratio is close to
     V_tank/(V_tank + V_pipe)). Pipe segments: L / 0.4 m rounded, at least 3, at most 10 (20 segments change the
-    20-m ratio by 0.2 %; segments of 0.1-0.2 m make the solver's Newton iteration slow or stall when the flow is
-    in the laminar-turbulent transition, Re 2000-4000, see _Stepper). Each run lasts
+    20-m ratio by 0.2 %). Each run lasts
     `periods` = 1.25 periods from rest (the pipe's own time constants are milliseconds, so the response is
     periodic after a few ms; the tank pressure oscillates about its start since the inflow has zero mean from
     t = 0); the ratio is the first-harmonic amplitude of the outlet flow over the last full period divided by the
@@ -432,28 +383,23 @@ def pipe_attenuation(lengths=(1.0, 2.0, 4.0, 6.0, 8.0, 10.0, 15.0, 20.0), freqs=
     amp = amp_lbs * LB
     p0 = gas.psig(p0_psig)
     cols = {"length_m": np.asarray(lengths, float), "segments": np.array([_segments_for(L) for L in lengths], float)}
-    total_splits = {}
     for f in freqs:
         step = min(dt, 1.0 / (steps_per_period * f))
         r = []
-        splits = 0
         for L in lengths:
             seg = _segments_for(L)
             t_end = periods / f
             t, q, o = _run_sine(D, L, f, amp, t_end, step, seg, p0, gas)
             n_per = int(round(1.0 / (f * step)))
             r.append(_first_harmonic(t[-n_per - 1:-1], o["m_out"][-n_per - 1:-1], f) / amp)
-            splits += o["splits"]
         cols[f"ratio_{f:g}hz"] = np.array(r)
-        total_splits[f"{f:g}hz"] = splits
     vp = np.pi * D ** 2 / 4.0 * np.asarray(lengths, float)
     cols["quasi_static_ratio"] = TANK_6GAL / (TANK_6GAL + vp)
     meta = dict(bench="pipe_attenuation", figure="seed Figure 4-23", source=SEED, freqs_hz=list(freqs), D_m=D,
                 amp_kgs=amp, p0_abs_pa=p0, periods=periods,
                 assumptions=["second frequency 5 Hz assumed (seed shows 0.25 Hz only)",
                              "ratio = first harmonic of the outlet flow over the last period / inflow amplitude",
-                             "43.3 psi taken as gauge; pipe and tank adiabatic"],
-                step_splits=total_splits)
+                             "43.3 psi taken as gauge; pipe and tank adiabatic"])
     return BenchResult(cols, meta)
 
 
@@ -520,7 +466,7 @@ def half_suspension(p0_psig=70.0, bump_in=3.0, bump_duration=0.06, t_bump=0.5, d
     valve_deflection_m (sensed mean), force_mid_n, force_rear_n, tire_force_mid_n, tire_force_rear_n.
     """
     lay = half_suspension_layout(gas=gas)
-    net = Network(lay, gas, newton_tol=PIPE_NEWTON_TOL)
+    net = Network(lay, gas)
     h_d = TRACTOR_AIRSPRING.design_height
     p0 = gas.psig(p0_psig)
     net.initialize([h_d, h_d], [p0, p0], deflections=0.0)
@@ -537,13 +483,12 @@ def half_suspension(p0_psig=70.0, bump_in=3.0, bump_duration=0.06, t_bump=0.5, d
     mdot = np.zeros(n + 1)
     xv = np.zeros(n + 1)
     out["z"][0], out["p"][0], out["F"][0], out["Ft"][0] = z, net.spring_pressures, F, F_t0
-    stp = _Stepper(net, [h_d, h_d], [0.0])
     for k in range(1, n + 1):
         Ft = np.maximum(0.0, F_t0 + k_t * (road[:, k - 1] - z))
         v = (v + dt * (Ft - F - m_u * G0) / m_u) / (1.0 + dt * c / m_u)
         z = z + dt * v
         xv[k] = 0.5 * (z[0] + z[1])
-        F = stp.step(dt, h_d - z, -v, xv[k:k + 1]).copy()
+        F = net.step(dt, h_d - z, -v, xv[k:k + 1]).copy()
         out["z"][k], out["p"][k], out["F"][k] = z, net.spring_pressures, F
         out["Ft"][k] = np.maximum(0.0, F_t0 + k_t * (road[:, k] - z))   # tire force at the new state
         mdot[k] = net.valve_flows[0]
@@ -563,7 +508,7 @@ def half_suspension(p0_psig=70.0, bump_in=3.0, bump_duration=0.06, t_bump=0.5, d
                 peak_pressure_rear_psig=float((p[:, 1].max() - gas.p_atm) / PSI),
                 rear_pressure_rise_during_mid_bump_psi=float((p[k_mid, 1].max() - p0) / PSI),
                 peak_deflection_mid_m=float(out["z"][:, 0].max()), peak_deflection_rear_m=float(out["z"][:, 1].max()),
-                peak_fill_kgs=float(mdot.max()), peak_exhaust_kgs=float(-mdot.min()), step_splits=stp.splits)
+                peak_fill_kgs=float(mdot.max()), peak_exhaust_kgs=float(-mdot.min()))
     return BenchResult(dict(time_s=t, road_mid_m=road[0], road_rear_m=road[1],
                             deflection_mid_m=out["z"][:, 0], deflection_rear_m=out["z"][:, 1],
                             pressure_mid_pa=p[:, 0], pressure_rear_pa=p[:, 1], valve_mdot_kgs=mdot,
@@ -605,7 +550,7 @@ def triangle(t, peak, t_peak, t_end):
 
 def _lever_run(cmd, t, dt, m_s, c_total, p0, gas):
     lay = raise_lower_layout(gas=gas)
-    net = Network(lay, gas, newton_tol=PIPE_NEWTON_TOL)
+    net = Network(lay, gas)
     h_d = TRACTOR_AIRSPRING.design_height
     ns = len(lay.airsprings)
     net.initialize(np.full(ns, h_d), np.full(ns, p0), deflections=0.0)
@@ -618,13 +563,12 @@ def _lever_run(cmd, t, dt, m_s, c_total, p0, gas):
     zz = np.empty(n + 1)
     md = np.zeros(n + 1)
     p[0], h[0], zz[0] = net.spring_pressures.mean(), h_d, 0.0
-    stp = _Stepper(net, np.full(ns, h_d), [0.0])
     for k in range(1, n + 1):
         v = (v + dt * (F - m_s * G0) / m_s) / (1.0 + dt * c_total / m_s)
         z = z + dt * v
-        F = stp.step(dt, np.full(ns, h_d + z), np.full(ns, v), cmd[k:k + 1]).sum()
+        F = net.step(dt, np.full(ns, h_d + z), np.full(ns, v), cmd[k:k + 1]).sum()
         p[k], h[k], zz[k], md[k] = net.spring_pressures.mean(), h_d + z, z, net.valve_flows[0]
-    return p, h, zz, md, stp.splits
+    return p, h, zz, md
 
 
 def raise_lower(axle_load_lb=12000.0, unsprung_lb=4000.0, amp_in=1.5, t_peak=5.0, t_cmd_end=10.0, t_end=15.0, dt=1e-3,
@@ -655,7 +599,7 @@ def raise_lower(axle_load_lb=12000.0, unsprung_lb=4000.0, amp_in=1.5, t_peak=5.0
     summary = {}
     for run, sign in (("raise", 1.0), ("lower", -1.0)):
         cmd = triangle(t, sign * amp_in * IN, t_peak, t_cmd_end)
-        p, h, z, md, nsplit = _lever_run(cmd, t, dt, m_s, n_dampers * c, p0, gas)
+        p, h, z, md = _lever_run(cmd, t, dt, m_s, n_dampers * c, p0, gas)
         cols[f"{run}_lever_m"] = cmd
         cols[f"{run}_pressure_pa"] = p
         cols[f"{run}_height_m"] = h
@@ -663,8 +607,7 @@ def raise_lower(axle_load_lb=12000.0, unsprung_lb=4000.0, amp_in=1.5, t_peak=5.0
         cols[f"{run}_valve_mdot_kgs"] = md
         summary[run] = dict(final_height_in=float(h[-1] / IN), final_heave_in=float(z[-1] / IN),
                             final_pressure_psig=float((p[-1] - gas.p_atm) / PSI),
-                            extreme_pressure_psig=float((p[np.argmax(abs(p - p0))] - gas.p_atm) / PSI),
-                            step_splits=nsplit)
+                            extreme_pressure_psig=float((p[np.argmax(abs(p - p0))] - gas.p_atm) / PSI))
     meta = dict(bench="raise_lower", figure="seed Figures 4-33/4-34 (set-up Figures 4-28, 4-29, 4-32)", source=SEED,
                 sprung_mass_kg=m_s, p0_psig=float((p0 - gas.p_atm) / PSI), amp_in=amp_in, t_peak_s=t_peak,
                 t_cmd_end_s=t_cmd_end, dt_s=dt, dampers=n_dampers, damper_n_s_per_m=c,
