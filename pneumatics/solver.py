@@ -367,7 +367,8 @@ def _end_state(ip, st, wk, n, nn):
 def _build_jacobian(ip, fp, st, wk, c, xo, bh, jo, anticipate):
     """st[jo:] = I - bh df/dx for component c at x = wk[xo:], scaled by xref (rows / xref_i, columns * xref_j).
 
-    anticipate: take the pressure slope of closed check valves at their fully open edge (see below)."""
+    anticipate: take the pressure slope of closed check valves at their fully open edge (see below); returns
+    True if that changed any entry."""
     n0 = ip[ip[2 * K_COMP_NODE_PTR] + c]
     n1 = ip[ip[2 * K_COMP_NODE_PTR] + c + 1]
     nu = 2 * (n1 - n0)
@@ -382,6 +383,7 @@ def _build_jacobian(ip, fp, st, wk, c, xo, bh, jo, anticipate):
     o_loc = ip[2 * K_NODE_LOCAL]
     for i in range(nu * nu):
         st[jo + i] = 0.0
+    anticipated = False
     component_rhs(ip, fp, st, wk, c, xo, ip[2 * K_F])   # node p, T at x
     for i in range(n0, n1):
         n = ip[ip[2 * K_COMP_NODES] + i]
@@ -406,6 +408,7 @@ def _build_jacobian(ip, fp, st, wk, c, xo, bh, jo, anticipate):
         qa = pa
         qb = pb
         if anticipate and ip[ip[2 * K_BR_KIND] + k] == BR_CHECK and md0 == 0.0:
+            anticipated = True
             crack = fp[ip[2 * K_BR_CRACK] + k] + fp[ip[2 * K_BR_OPEN] + k]
             qa = pb + crack
             qb = pa - crack
@@ -453,6 +456,7 @@ def _build_jacobian(ip, fp, st, wk, c, xo, bh, jo, anticipate):
     for i in range(nu):
         for j in range(nu):
             st[jo + i * nu + j] *= wk[o_xref + j] / wk[o_xref + i]
+    return anticipated
 
 
 @nb.njit(cache=True)
@@ -488,9 +492,10 @@ def _refactor(ip, fp, st, wk, c, nu, bh, anticipate):
         ref = abs(wk[o_x + i])
         wk[o_xref + i] = ref
         st[o_jref + i] = ref
-    _build_jacobian(ip, fp, st, wk, c, ip[2 * K_X], bh, jo, anticipate)
+    anticipated = _build_jacobian(ip, fp, st, wk, c, ip[2 * K_X], bh, jo, anticipate)
     ok = lu_factor(st, jo, st, ip[2 * K_PIV] + 2 * n0, nu)
-    st[ip[2 * K_JAC_C] + c] = bh if ok else 0.0
+    # an anticipating Jacobian serves this solve only; the next step rebuilds an exact one
+    st[ip[2 * K_JAC_C] + c] = bh if ok and not anticipated else -1.0
     return ok
 
 
@@ -552,8 +557,6 @@ def _solve_component(ip, fp, st, wk, c, bh, hist2, omega):
         if dn <= tol:      # converged: the correction itself is below tol; take it as a full step
             for i in range(nu):
                 wk[o_x + i] += wk[o_stp + i] * wk[o_xref + i]
-            if refreshes > 0:
-                st[ip[2 * K_JAC_C] + c] = 0.0   # an anticipating Jacobian is not kept for the next step
             return True
         lam = 1.0
         accepted = False
