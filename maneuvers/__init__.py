@@ -1,0 +1,1 @@
+"""Maneuvers and the command line (semiroll); paths, driver, scenarios and sweeps to come."""

@@ -342,3 +342,39 @@ def test_end_stop_holds_spring_beyond_polynomial_range():
     p = net.spring_pressures[0]
     a_e = 0.0254 ** 2 * (-0.1263 * 7.6 ** 3 + 4.8003 * 7.6 ** 2 - 60.7041 * 7.6 + 323.9090)
     assert net.forces[0] == pytest.approx((p - 101300.0) * a_e + f_stop, rel=1e-12)
+
+
+def test_step_callable_from_nopython_matches_python():
+    """The coupling interface: solver.network_step called from numba nopython code (as the vehicle's native
+    callback will) gives bit-identical forces and state to the Python handle."""
+    import numba as nb
+
+    @nb.njit
+    def drive(ip, fp, st, wk, n, h0, forces):
+        h = h0.copy()
+        r = np.zeros_like(h0)
+        x = np.zeros(4)
+        for i in range(1, n + 1):
+            t = i * 1e-3
+            for s in range(h.shape[0]):
+                h[s] = h0[s] + 0.01 * np.sin(3.0 * t + s)
+                r[s] = 0.03 * np.cos(3.0 * t + s)
+            for j in range(4):
+                x[j] = 0.02 * np.sin(2.0 * t)
+            status = S.network_step(ip, fp, st, wk, 1e-3, h, r, x, forces)
+            if status != 0:
+                return status
+        return 0
+
+    lay = vehicle_layout("balanced", "balanced")
+    a, b = Network(lay), Network(lay)
+    h0 = np.array([11 * IN if n.startswith("tractor") else 8 * IN for n in a.spring_names])
+    for net in (a, b):
+        net.initialize(h0, 101300.0 + 70 * PSI)
+    assert drive(*a.arrays, 500, h0, a.forces) == 0
+    for i in range(1, 501):
+        t = i * 1e-3
+        s = np.arange(len(h0))
+        b.step(1e-3, h0 + 0.01 * np.sin(3.0 * t + s), 0.03 * np.cos(3.0 * t + s), np.full(4, 0.02 * np.sin(2.0 * t)))
+    assert np.array_equal(a.forces, b.forces) and np.array_equal(a.st, b.st)
+    assert np.ptp(a.forces) > 1e3

@@ -1,0 +1,1 @@
+"""Vehicle: parameters, MJCF assembly, tire model, the native per-step callback (next issue)."""

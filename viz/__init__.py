@@ -1,0 +1,1 @@
+"""Figures and replay: bench figures now; Rerun replay and run figures to come."""
