@@ -171,7 +171,7 @@ class Network:
         lengths = {
             "clock": S.N_CLOCK, "m": nn, "U": nn, "m1": nn, "U1": nn, "bnd_p": nb, "bnd_T": nb,
             "src_mdot": len(sources), "h_in": ns, "hd_in": ns, "x_in": nv, "spool": 4 * nv, "vlv_state": 2 * nv,
-            "br_mdot": nbr, "br_cum": nbr, "jac_c": nc, "lu": int(field_data["comp_lu_ptr"][-1]), "piv": 2 * nn, "jref": 2 * nn,
+            "br_mdot": nbr, "br_cum": nbr, "jac_c": nc, "lu": int(field_data["comp_lu_ptr"][-1]), "piv": 2 * nn, "jref": 2 * nn, "m2": nn, "U2": nn, "vol2": nn,
             "node_p": nn, "node_T": nn, "node_V": nn, "node_dV": nn, "br_aeff": nbr, "dfl": nbr,
             "x": 2 * maxc, "xt": 2 * maxc, "cvec": 2 * maxc, "xref": 2 * maxc, "f": 2 * maxc, "r": 2 * maxc,
             "stp": 2 * maxc, "sub_h": ns, "sub_hd": ns, "sub_x": nv, "vol": nn, "vol1": nn,
@@ -249,8 +249,11 @@ class Network:
         v.U[:] = v.m * cv * T0
         v.m1[:] = v.m
         v.U1[:] = v.U
+        v.m2[:] = v.m
+        v.U2[:] = v.U
         v.vol[:] = v.node_V
         v.vol1[:] = v.node_V
+        v.vol2[:] = v.node_V
         for j in range(nv):
             par = v.vlv_par[S.N_VPAR * j:S.N_VPAR * (j + 1)]
             y = par[S.V_GAIN] * (x[j] + par[S.V_OFFSET])

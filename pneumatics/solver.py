@@ -74,14 +74,15 @@ FIELDS = (
     ("clock", "s"), ("m", "s"), ("U", "s"), ("m1", "s"), ("U1", "s"), ("vol", "s"), ("vol1", "s"),
     ("bnd_p", "s"), ("bnd_T", "s"), ("src_mdot", "s"), ("h_in", "s"), ("hd_in", "s"), ("x_in", "s"),
     ("spool", "s"), ("vlv_state", "s"), ("br_mdot", "s"), ("br_cum", "s"), ("jac_c", "s"), ("lu", "s"),
-    ("piv", "s"), ("jref", "s"),
+    ("piv", "s"), ("jref", "s"), ("m2", "s"), ("U2", "s"), ("vol2", "s"),
     ("node_p", "w"), ("node_T", "w"), ("node_V", "w"), ("node_dV", "w"), ("br_aeff", "w"), ("dfl", "w"),
     ("x", "w"), ("xt", "w"), ("cvec", "w"), ("xref", "w"), ("f", "w"), ("r", "w"), ("stp", "w"),
     ("sub_h", "w"), ("sub_hd", "w"), ("sub_x", "w"), ("backup", "w"),
 )
 FIELD_NAMES = tuple(f for f, _ in FIELDS)
 # the fields a substep changes, saved at the start of a step and restored if it fails (all in st)
-BACKUP_FIELDS = ("m", "U", "m1", "U1", "vol", "vol1", "spool", "vlv_state", "br_mdot", "br_cum", "clock")
+BACKUP_FIELDS = ("m", "U", "m1", "U1", "m2", "U2", "vol", "vol1", "vol2", "spool", "vlv_state", "br_mdot", "br_cum",
+                 "clock")
 
 # field slots (position in FIELDS), as plain module constants for the kernels
 (K_SIZES, K_NODE_COMP, K_NODE_LOCAL, K_BR_KIND, K_BR_A, K_BR_B, K_BR_MODE, K_BR_VALVE, K_BR_SRC, K_SPR_NODE,
@@ -89,7 +90,7 @@ BACKUP_FIELDS = ("m", "U", "m1", "U1", "vol", "vol1", "spool", "vlv_state", "br_
  K_COMP_LU_PTR, K_GAS, K_NODE_V0, K_NODE_KS, K_BR_AREA, K_BR_COEF, K_BR_REG, K_BR_D, K_BR_L, K_BR_RR, K_BR_CRACK,
  K_BR_OPEN, K_BR_TC, K_SPR_COEF, K_SPR_LIM, K_VLV_PAR, K_VLV_TAB, K_CLOCK, K_M, K_U, K_M1, K_U1, K_VOL, K_VOL1,
  K_BND_P, K_BND_T, K_SRC_MDOT, K_H_IN, K_HD_IN, K_X_IN, K_SPOOL, K_VLV_STATE, K_BR_MDOT, K_BR_CUM, K_JAC_C, K_LU,
- K_PIV, K_JREF, K_NODE_P, K_NODE_T, K_NODE_V, K_NODE_DV, K_BR_AEFF, K_DFL, K_X, K_XT, K_CVEC, K_XREF, K_F, K_R, K_STP,
+ K_PIV, K_JREF, K_M2, K_U2, K_VOL2, K_NODE_P, K_NODE_T, K_NODE_V, K_NODE_DV, K_BR_AEFF, K_DFL, K_X, K_XT, K_CVEC, K_XREF, K_F, K_R, K_STP,
  K_SUB_H, K_SUB_HD, K_SUB_X, K_BACKUP) = range(len(FIELDS))
 BACKUP_SLOTS = np.array([FIELD_NAMES.index(f) for f in BACKUP_FIELDS], np.int64)
 
@@ -98,8 +99,9 @@ S_NODES, S_BND, S_BR, S_SPR, S_VLV, S_COMP, S_SRC = range(7)
 # gas[] slots
 G_R, G_GAMMA, G_PATM, G_TEXT, G_CP, G_CV, G_TOL = range(7)
 # clock[] slots
-C_T, C_DTLAST, C_HIST, C_STEPS, C_STATUS, C_NEWTON, C_JAC, C_SUBSTEPS = range(8)
-N_CLOCK = 8
+# C_HIST: 1 if the last step may serve BDF2 (no restart pending); C_NPAST: stored past states for the predictor (0-2)
+C_T, C_DTLAST, C_HIST, C_STEPS, C_STATUS, C_NEWTON, C_JAC, C_SUBSTEPS, C_DTPREV, C_NPAST = range(10)
+N_CLOCK = 10
 # spr_lim[] per spring
 L_HMIN, L_HMAX, L_BUMP, L_REB, L_K, L_C = range(6)
 N_LIM = 6
@@ -500,8 +502,9 @@ def _refactor(ip, fp, st, wk, c, nu, bh, anticipate):
 
 
 @nb.njit(cache=True)
-def _solve_component(ip, fp, st, wk, c, bh, hist2, omega):
-    """One implicit step of component c (wk.cvec holds the BDF history term); True on convergence.
+def _solve_component(ip, fp, st, wk, c, bh, bh_over_b):
+    """One implicit step of component c over h = bh_over_b (wk.cvec holds the BDF history term, bh the scaled
+    step); True on convergence.
 
     Simplified Newton with backtracking: the stored LU is reused while it gives full steps; when a step must be
     damped, is rejected, or convergence is slow, the Jacobian is rebuilt at the current iterate. Convergence is
@@ -521,21 +524,43 @@ def _solve_component(ip, fp, st, wk, c, bh, hist2, omega):
     tol = fp[ip[2 * K_GAS] + G_TOL]
     jo = ip[2 * K_LU] + ip[ip[2 * K_COMP_LU_PTR] + c]
     po = ip[2 * K_PIV] + 2 * n0
+    # predictor: densities m/V and U/V (i.e. pressures) extrapolated through the last three states (quadratic;
+    # linear with two, held with one) and multiplied by the new volume -- keeps the small pressure differences
+    # across pipes, where the flow law is steepest, and usually lands within tol of the solution
+    ocl = ip[2 * K_CLOCK]
+    npast = st[ocl + C_NPAST]
+    h1 = st[ocl + C_DTLAST]
+    h2 = st[ocl + C_DTPREV]
+    h = bh_over_b
+    w0 = 1.0
+    w1 = 0.0
+    w2 = 0.0
+    if npast >= 2.0:
+        w0 = (h + h1) * (h + h1 + h2) / (h1 * (h1 + h2))
+        w1 = -h * (h + h1 + h2) / (h1 * h2)
+        w2 = h * (h + h1) / ((h1 + h2) * h2)
+    elif npast >= 1.0:
+        w0 = 1.0 + h / h1
+        w1 = -h / h1
+    o_m2, o_U2, o_vol2 = ip[2 * K_M2], ip[2 * K_U2], ip[2 * K_VOL2]
     for i in range(n0, n1):
-        # predictor: densities m/V and U/V (i.e. pressures) extrapolated linearly (held after a restart), times
-        # the new volume -- keeps the small pressure differences across pipes, where the flow law is steepest
         nd = ip[ip[2 * K_COMP_NODES] + i]
         j = 2 * (i - n0)
         rho = st[o_m + nd] / st[o_vol + nd]
         e = st[o_U + nd] / st[o_vol + nd]
-        if hist2:
-            rho1 = rho + omega * (rho - st[o_m1 + nd] / st[o_vol1 + nd])
-            e1 = e + omega * (e - st[o_U1 + nd] / st[o_vol1 + nd])
-            if rho1 > 0.0 and e1 > 0.0:
-                rho = rho1
-                e = e1
-        wk[o_x + j] = rho * wk[o_V + nd]
-        wk[o_x + j + 1] = e * wk[o_V + nd]
+        rho_p = w0 * rho
+        e_p = w0 * e
+        if npast >= 1.0:
+            rho_p += w1 * st[o_m1 + nd] / st[o_vol1 + nd]
+            e_p += w1 * st[o_U1 + nd] / st[o_vol1 + nd]
+        if npast >= 2.0:
+            rho_p += w2 * st[o_m2 + nd] / st[o_vol2 + nd]
+            e_p += w2 * st[o_U2 + nd] / st[o_vol2 + nd]
+        if not (rho_p > 0.0 and e_p > 0.0):
+            rho_p = rho
+            e_p = e
+        wk[o_x + j] = rho_p * wk[o_V + nd]
+        wk[o_x + j + 1] = e_p * wk[o_V + nd]
         wk[o_xref + j] = st[ip[2 * K_JREF] + 2 * n0 + j]
         wk[o_xref + j + 1] = st[ip[2 * K_JREF] + 2 * n0 + j + 1]
     fresh = False        # True while the factored Jacobian was built at the current iterate
@@ -642,6 +667,7 @@ def _substep(ip, fp, st, wk, h, force_restart):
     nn = ip[ip[2 * K_SIZES] + S_NODES]
     o_m, o_U, o_m1, o_U1 = ip[2 * K_M], ip[2 * K_U], ip[2 * K_M1], ip[2 * K_U1]
     o_vol, o_vol1, o_V = ip[2 * K_VOL], ip[2 * K_VOL1], ip[2 * K_NODE_V]
+    o_m2, o_U2, o_vol2 = ip[2 * K_M2], ip[2 * K_U2], ip[2 * K_VOL2]
     o_x = ip[2 * K_X]
     o_cvec = ip[2 * K_CVEC]
     o_dfl = ip[2 * K_DFL]
@@ -656,7 +682,7 @@ def _substep(ip, fp, st, wk, h, force_restart):
             j = 2 * (i - n0)
             wk[o_cvec + j] = a1 * st[o_m + nd] + a2 * st[o_m1 + nd]
             wk[o_cvec + j + 1] = a1 * st[o_U + nd] + a2 * st[o_U1 + nd]
-        if not _solve_component(ip, fp, st, wk, c, bh, hist, omega):
+        if not _solve_component(ip, fp, st, wk, c, bh, h):
             return ERR_NEWTON
         for i in range(n0, n1):
             nd = ip[o_nodes + i]
@@ -665,6 +691,9 @@ def _substep(ip, fp, st, wk, h, force_restart):
             U = wk[o_x + j + 1]
             if not (m > 0.0 and U > 0.0 and m < np.inf and U < np.inf):
                 return ERR_NONFINITE
+            st[o_m2 + nd] = st[o_m1 + nd]
+            st[o_U2 + nd] = st[o_U1 + nd]
+            st[o_vol2 + nd] = st[o_vol1 + nd]
             st[o_m1 + nd] = st[o_m + nd]
             st[o_U1 + nd] = st[o_U + nd]
             st[o_vol1 + nd] = st[o_vol + nd]
@@ -684,8 +713,10 @@ def _substep(ip, fp, st, wk, h, force_restart):
             md = branch_mdot(ip, fp, st, wk, k, pa, Ta, pb, Tb)
             st[o_mdot + k] = md
             st[o_cum + k] += h * md
+    st[ocl + C_DTPREV] = st[ocl + C_DTLAST]
     st[ocl + C_DTLAST] = h
     st[ocl + C_HIST] = 1.0
+    st[ocl + C_NPAST] = min(st[ocl + C_NPAST] + 1.0, 2.0)
     return OK
 
 
