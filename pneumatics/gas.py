@@ -6,6 +6,7 @@ Dynamic viscosity follows Sutherland's law (not in the seed, which only names a 
 eq. 32):  mu(T) = mu_ref (T/T_ref)^1.5 (T_ref + S)/(T + S),  mu_ref = 1.716e-5 Pa s, T_ref = 273.15 K,
 S = 110.4 K (White, Viscous Fluid Flow, Table 1-2); valid ~170-1900 K, far wider than needed here.
 """
+import math
 from dataclasses import dataclass
 
 import numba as nb
@@ -51,4 +52,5 @@ class Gas:
 @nb.njit(cache=True, inline="always")
 def viscosity(T):
     """Dynamic viscosity of air, Pa s (Sutherland)."""
-    return SUTHERLAND_MU_REF * (T / SUTHERLAND_T_REF) ** 1.5 * (SUTHERLAND_T_REF + SUTHERLAND_S) / (T + SUTHERLAND_S)
+    x = T / SUTHERLAND_T_REF
+    return SUTHERLAND_MU_REF * x * math.sqrt(x) * (SUTHERLAND_T_REF + SUTHERLAND_S) / (T + SUTHERLAND_S)

@@ -646,7 +646,7 @@ def _substep(ip, fp, st, wk, h, force_restart):
     if omega > BDF2_MAX_RATIO:
         hist = False
     if hist:
-        a1 = (1.0 + omega) ** 2 / (1.0 + 2.0 * omega)
+        a1 = (1.0 + omega) * (1.0 + omega) / (1.0 + 2.0 * omega)
         a2 = -omega * omega / (1.0 + 2.0 * omega)
         bh = h * (1.0 + omega) / (1.0 + 2.0 * omega)
     else:
