@@ -41,9 +41,6 @@ class Gas:
     def cv(self):
         return self.R / (self.gamma - 1.0)
 
-    def gauge_to_abs(self, p_gauge):
-        return self.p_atm + p_gauge
-
     def psig(self, value_psig):
         """Absolute pressure in Pa from a seed gauge value in psi."""
         return self.p_atm + value_psig * PSI

@@ -149,7 +149,7 @@ class Network:
             vpar += [v.type.omega, v.type.zeta, v.type.gain, v.rod_offset]
         field_data = {
             "sizes": [nn, nb, nbr, ns, nv, nc, len(sources)],
-            "node_comp": comp_of, "node_local": node_local,
+            "node_local": node_local,
             "br_kind": [d["kind"] for d in br], "br_a": [d["a"] for d in br], "br_b": [d["b"] for d in br],
             "br_mode": [d["mode"] for d in br], "br_valve": [d["valve"] for d in br],
             "br_src": [d["src"] for d in br],

@@ -26,7 +26,6 @@ import numpy as np
 
 RE_LAMINAR_END = 2000.0
 RE_TURBULENT_START = 4000.0
-LN10 = math.log(10.0)
 
 
 def _colebrook_re(lam2, rel_rough):

@@ -63,7 +63,7 @@ STATUS_TEXT = {
 
 # (name, store): store is the flat array the field lives in: i = ip, f = fp, s = st, w = wk
 FIELDS = (
-    ("sizes", "i"), ("node_comp", "i"), ("node_local", "i"),
+    ("sizes", "i"), ("node_local", "i"),
     ("br_kind", "i"), ("br_a", "i"), ("br_b", "i"), ("br_mode", "i"), ("br_valve", "i"), ("br_src", "i"),
     ("spr_node", "i"), ("spr_hold", "i"), ("vlv_tab_off", "i"), ("vlv_tab_n", "i"), ("vlv_blocked", "i"),
     ("comp_node_ptr", "i"), ("comp_nodes", "i"), ("comp_br_ptr", "i"), ("comp_brs", "i"), ("comp_lu_ptr", "i"),
@@ -85,7 +85,7 @@ BACKUP_FIELDS = ("m", "U", "m1", "U1", "m2", "U2", "vol", "vol1", "vol2", "spool
                  "clock")
 
 # field slots (position in FIELDS), as plain module constants for the kernels
-(K_SIZES, K_NODE_COMP, K_NODE_LOCAL, K_BR_KIND, K_BR_A, K_BR_B, K_BR_MODE, K_BR_VALVE, K_BR_SRC, K_SPR_NODE,
+(K_SIZES, K_NODE_LOCAL, K_BR_KIND, K_BR_A, K_BR_B, K_BR_MODE, K_BR_VALVE, K_BR_SRC, K_SPR_NODE,
  K_SPR_HOLD, K_VLV_TAB_OFF, K_VLV_TAB_N, K_VLV_BLOCKED, K_COMP_NODE_PTR, K_COMP_NODES, K_COMP_BR_PTR, K_COMP_BRS,
  K_COMP_LU_PTR, K_GAS, K_NODE_V0, K_NODE_KS, K_BR_AREA, K_BR_COEF, K_BR_REG, K_BR_D, K_BR_L, K_BR_RR, K_BR_CRACK,
  K_BR_OPEN, K_BR_TC, K_SPR_COEF, K_SPR_LIM, K_VLV_PAR, K_VLV_TAB, K_CLOCK, K_M, K_U, K_M1, K_U1, K_VOL, K_VOL1,
@@ -586,7 +586,7 @@ def _solve_component(ip, fp, st, wk, c, bh, bh_over_b):
         lam = 1.0
         accepted = False
         trial = np.inf
-        for ls in range(10):
+        for _ in range(10):
             for i in range(nu):
                 wk[o_x + i] = wk[o_xt + i] + lam * wk[o_stp + i] * wk[o_xref + i]
             trial = _residual(ip, fp, st, wk, c, nu, bh)

@@ -4,7 +4,7 @@ from scipy.integrate import solve_ivp
 
 from pneumatics import solver as S
 from pneumatics.network import Network
-from pneumatics.units import IN, PSI
+from pneumatics.units import PSI
 
 
 class Drive:

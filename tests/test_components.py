@@ -15,7 +15,7 @@ import pytest
 
 from pneumatics import orifice as O
 from pneumatics import pipe as P
-from pneumatics.airspring import (TRACTOR_AIRSPRING, TRAILER_AIRSPRING, AirspringType, area, dvolume_dh,
+from pneumatics.airspring import (TRACTOR_AIRSPRING, TRAILER_AIRSPRING, area, dvolume_dh,
                                   end_stop_force, volume)
 from pneumatics.check_valve import opening_fraction
 from pneumatics.gas import Gas, viscosity
