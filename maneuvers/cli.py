@@ -27,12 +27,13 @@ from pneumatics.gas import Gas
 from pneumatics.units import IN, PSI
 
 BENCH_NAMES = ("airspring", "valve", "pipe", "half-suspension", "raise-lower")
-AIRSPRING_DEFAULTS = dict(freq=0.25, amp_in=1.0, h0_in=10.5, p0_psig=70.0, ks=2.0)
+AIRSPRING_DEFAULTS = dict(freq=0.25, amp_in=1.0, h0_in=10.5, p0_psig=70.0, ks=2.0)   # = benches.airspring()'s
+# defaults (Table 4-2; checked by tests/test_benches.py), kept here so that --help does not import the solver
 H_MIN_IN, H_MAX_IN = TRACTOR_AIRSPRING.h_min / IN, TRACTOR_AIRSPRING.h_max / IN   # seed Table 4-1 range
 P_ATM_PSI = Gas().p_atm / PSI          # 14.69 psi
 FREQ_RANGE = (0.01, 10.0)              # Hz: 3 periods of 0.01 Hz are 300 s; 10 Hz keeps 100 steps per period
-P0_MAX_PSIG = 250.0
-KS_MAX = 1e9
+P0_MAX_PSIG = 250.0                    # psig, assumed cap: about twice the 120-psig supply (Table B-2)
+KS_MAX = 1e9                           # W/K, assumed cap: far past isothermal (2 W/K is the seed's, §4.2.4)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -97,47 +98,35 @@ def _write_json(path, meta):
     return path
 
 
-def run_bench(name, out, airspring_kw=None):
-    """Run one bench and write its files into `out`; returns the list of written paths."""
+def _bench_outputs(name, airspring_kw):
+    """Run bench `name`: ({csv tag: BenchResult}, JSON metadata, figure(path) -> path)."""
     from pneumatics import benches as B
     from viz import bench_figures as V
-    out = Path(out)
-    written = []
-
-    def csv(tag, res):
-        written.append(_write_csv(out / f"{tag}.csv", res))
-
     if name == "airspring":
-        res = B.airspring(**(airspring_kw or {}))
-        loops = B.airspring_loops()
-        csv("airspring", res)
-        csv("airspring_loops", loops)
-        written.append(_write_json(out / "airspring.json", {"airspring": res.meta, "loops": loops.meta}))
-        written.append(Path(V.airspring_figure(res, out / "airspring.png", loops=loops)))
-    elif name == "valve":
-        res = B.valve()
-        csv("valve", res)
-        written.append(_write_json(out / "valve.json", res.meta))
-        written.append(Path(V.valve_figure(res, out / "valve.png")))
-    elif name == "pipe":
+        res, loops = B.airspring(**airspring_kw), B.airspring_loops()
+        return ({"airspring": res, "airspring_loops": loops}, {"airspring": res.meta, "loops": loops.meta},
+                lambda path: V.airspring_figure(res, path, loops=loops))
+    if name == "pipe":
         r = B.pipe()
-        csv("pipe", r["step"])
-        csv("pipe_sine", r["sine"])
-        csv("pipe_attenuation", r["attenuation"])
-        written.append(_write_json(out / "pipe.json", {k: v.meta for k, v in r.items()}))
-        written.append(Path(V.pipe_figure(r["step"], r["sine"], r["attenuation"], out / "pipe.png")))
-    elif name == "half-suspension":
-        res = B.half_suspension()
-        csv("half-suspension", res)
-        written.append(_write_json(out / "half-suspension.json", res.meta))
-        written.append(Path(V.half_suspension_figure(res, out / "half-suspension.png")))
-    elif name == "raise-lower":
-        res = B.raise_lower()
-        csv("raise-lower", res)
-        written.append(_write_json(out / "raise-lower.json", res.meta))
-        written.append(Path(V.raise_lower_figure(res, out / "raise-lower.png")))
-    else:
+        return ({"pipe": r["step"], "pipe_sine": r["sine"], "pipe_attenuation": r["attenuation"]},
+                {k: v.meta for k, v in r.items()},
+                lambda path: V.pipe_figure(r["step"], r["sine"], r["attenuation"], path))
+    single = {"valve": (B.valve, V.valve_figure), "half-suspension": (B.half_suspension, V.half_suspension_figure),
+              "raise-lower": (B.raise_lower, V.raise_lower_figure)}
+    if name not in single:
         raise ValueError(f"bench {name!r} is not known: valid benches are {list(BENCH_NAMES)}")
+    bench, figure = single[name]
+    res = bench()
+    return {name: res}, res.meta, lambda path: figure(res, path)
+
+
+def run_bench(name, out, airspring_kw=None):
+    """Run one bench and write its files into `out`; returns the list of written paths."""
+    out = Path(out)
+    tables, meta, figure = _bench_outputs(name, airspring_kw or {})
+    written = [_write_csv(out / f"{tag}.csv", res) for tag, res in tables.items()]
+    written.append(_write_json(out / f"{name}.json", meta))
+    written.append(Path(figure(out / f"{name}.png")))
     return written
 
 
@@ -150,19 +139,22 @@ def build_parser():
     b.add_argument("name", choices=BENCH_NAMES + ("all",), help="bench to run")
     b.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing)")
     g = b.add_argument_group("airspring bench overrides (airspring and all only)")
-    g.add_argument("--freq", type=float, help=f"excitation frequency, Hz (default 0.25; {FREQ_RANGE[0]:g}..{FREQ_RANGE[1]:g})")
-    g.add_argument("--amp-in", type=float, help="height amplitude, in (default 1.0)")
-    g.add_argument("--h0-in", type=float, help="mean height, in (default 10.5; 7.6 + amp .. 16.5 - amp)")
-    g.add_argument("--p0-psig", type=float, help="initial pressure, psig (default 70; > -14.69)")
-    g.add_argument("--ks", type=float, help="heat-transfer coefficient k_as S_as, W/K (default 2; 0 = adiabatic)")
+    d = AIRSPRING_DEFAULTS
+    g.add_argument("--freq", type=float,
+                   help=f"excitation frequency, Hz (default {d['freq']:g}; {FREQ_RANGE[0]:g}..{FREQ_RANGE[1]:g})")
+    g.add_argument("--amp-in", type=float, help=f"height amplitude, in (default {d['amp_in']:g})")
+    g.add_argument("--h0-in", type=float,
+                   help=f"mean height, in (default {d['h0_in']:g}; {H_MIN_IN:g} + amp .. {H_MAX_IN:g} - amp)")
+    g.add_argument("--p0-psig", type=float,
+                   help=f"initial pressure, psig (default {d['p0_psig']:g}; > {-P_ATM_PSI:.2f}, <= {P0_MAX_PSIG:g})")
+    g.add_argument("--ks", type=float,
+                   help=f"heat-transfer coefficient k_as S_as, W/K (default {d['ks']:g}; 0 = adiabatic)")
     return p
 
 
 def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(argv)
-    if args.command != "bench":   # pragma: no cover - argparse enforces the choice
-        parser.error(f"unknown command {args.command!r}")
     overrides = [k for k in AIRSPRING_DEFAULTS if getattr(args, k) is not None]
     if overrides and args.name not in ("airspring", "all"):
         opt = "--" + overrides[0].replace("_", "-")

@@ -17,8 +17,9 @@ Benches (seed section / figures):
   raise_lower()      lever-arm raising/lowering of the loaded drive tandem §4.6, Figures 4-28..4-34
 
 Gas constants are the seed's (Table 4-2 / B-2 / C-2, pneumatics.gas.Gas): R = 287 J/(kg K), gamma = 1.38,
-p_atm = 101300 Pa, T_0 = T_ext = 293.15 K. Seed gauge pressures are taken relative to that p_atm.
-Numerics: every bench advances its Network with fixed steps (1 ms unless stated) at the solver's defaults.
+p_atm = 101300 Pa, T_0 = T_ext = 293.15 K. Seed gauge pressures are taken relative to the gas's p_atm, and every
+bench's meta['gas'] records the gas used. Numerics: every bench advances its Network with fixed steps (1 ms unless
+stated) at the solver's defaults.
 """
 import dataclasses
 
@@ -26,25 +27,22 @@ import numpy as np
 
 from .airspring import TRACTOR_AIRSPRING, area
 from .gas import Gas
-from .layout import (PIPE_GEOMETRY, Airspring, Boundary, Chamber, CheckValve, Layout, LevelingValve,
-                     MassSource, Pipe, spring_name)
+from .layout import (BORE, PIPE_GEOMETRY, TANK_GAUGE, Airspring, Boundary, Chamber, CheckValve, Layout,
+                     LevelingValve, MassSource, Pipe, spring_name)
 from .leveling_valve import BARKSDALE_52321, HADLEY_500, table_lookup
 from .network import Network
 from .orifice import CQ_PERRY, orifice_mdot, regularization_level
-from .units import G0, GALLON, IN, LB, LBF, PSI
+from .units import G0, GALLON, IN, LB, LBF, MM, PSI
 from .validate import require_nonnegative, require_positive, require_range
 
 SEED = "seed dissertation (shared/seed/000_5329cf1593232c88.txt), chapter 4 and Appendices B/C"
-BORE_BALANCED = 0.01016          # m, 0.4 in, seed Table B-2 / C-2 / 4-3
 TANK_6GAL = 6.0 * GALLON         # m^3, seed §4.4.1 / §4.4.2
-SUPPLY_GAUGE = 120.0 * PSI       # Pa gauge, seed Table B-2 / C-2
 UNSPRUNG_MASS = 1000.0 * LBF / G0   # kg per axle end, seed Table B-1 (rear unsprung weight 1000 lbf/suspension)
 TIRE_STIFFNESS = 10500.0 * LBF / IN  # N/m per axle end, seed Table B-1 (rear unsprung stiffness 10500 lbf/in)
 DAMPER = 31.0e3                  # N s/m per damper, seed Table C-1 (drive axles)
-# Newton tolerance of the networks with pipes. The solver's default (1e-12 on the mass/energy-scaled residual) sits
-# at the round-off floor of short, well-conducting pipe segments (0.2 m of 10.16 mm bore near equilibrium:
-# dt * G * eps * p / m ~ 1e-12), which forces ~64 internal substeps per step there; 1e-10 gives the same
-# pressures to ~1e-11 relative (pipe_step end pressures) at a fraction of the cost.
+SINE_PIPE_LENGTH = 80.0 * IN     # m (2.032 m), seed Table 4-3
+SINE_INFLOW_LBS = 0.0088         # lb/s inflow amplitude, seed §4.4.2
+SINE_P0_PSIG = 43.3              # psi, taken as gauge, seed Table 4-3 (see pipe_sine)
 
 
 class BenchResult(dict):
@@ -73,9 +71,10 @@ def _first_harmonic(t, x, freq):
     return float(2.0 * abs(np.mean(x * np.exp(-1j * w * np.asarray(t)))))
 
 
-def _check_height_window(h0, amp, typ, name="h0"):
-    lo, hi = typ.h_min + amp, typ.h_max - amp
-    return require_range(f"{name} (for amplitude {amp / IN:g} in)", h0, lo, hi, "m")
+def _check_height_window(h0_in, amp_in, typ):
+    """Mean height (m) from h0_in (in), checked so that h0 +- amp stays inside the airspring's fit range."""
+    lo, hi = typ.h_min / IN + amp_in, typ.h_max / IN - amp_in
+    return require_range(f"h0_in (for amplitude {amp_in:g} in)", h0_in, lo, hi, "in") * IN
 
 
 # =============================================================================================== airspring
@@ -97,7 +96,7 @@ def airspring(freq=0.25, amp_in=1.0, h0_in=10.5, p0_psig=70.0, ks=2.0, periods=3
     """
     f = require_range("freq", freq, 1e-3, 50.0, "Hz")
     amp = require_positive("amp_in", amp_in, "in") * IN
-    h0 = _check_height_window(require_positive("h0_in", h0_in, "in") * IN, amp, spring_type, "h0_in")
+    h0 = _check_height_window(h0_in, amp_in, spring_type)
     p0 = gas.psig(require_range("p0_psig", p0_psig, -gas.p_atm / PSI * (1 - 1e-9), 1000.0, "psig"))
     require_positive("p0 (absolute)", p0, "Pa")
     kS = require_nonnegative("ks", ks, "W/K")
@@ -127,8 +126,8 @@ def airspring(freq=0.25, amp_in=1.0, h0_in=10.5, p0_psig=70.0, ks=2.0, periods=3
         bench="airspring", figure="seed Figure 4-10 (set-up Figure 4-8, Table 4-2)", source=SEED,
         freq_hz=f, amp_m=amp, h0_m=h0, p0_abs_pa=p0, kS_w_per_k=kS, periods=periods, dt_s=dt,
         spring=spring_type.name, gas=dataclasses.asdict(gas),
-        assumptions=["rate dh/dt supplied analytically", "T0 = T_ext = 293.15 K (Table 4-2)",
-                     "gauge pressures relative to p_atm = 101300 Pa"],
+        assumptions=["rate dh/dt supplied analytically", f"T0 = T_ext = {gas.T_ext:g} K (Table 4-2)",
+                     f"gauge pressures relative to p_atm = {gas.p_atm:g} Pa"],
         pressure_swing_psi=float(np.ptp(p) / PSI), temperature_swing_k=float(np.ptp(T)),
         force_swing_lbf=float(np.ptp(F) / LBF), volume_swing_in3=float(np.ptp(V) / IN ** 3),
     )
@@ -146,8 +145,13 @@ def airspring_loops(freqs=(0.1, 0.5, 1.0), p0_psig=10.0, amp_in=1.0, h0_in=10.5,
     The seed's display offsets (+200 lbf on 0.1 Hz, -200 lbf on 1 Hz) are NOT applied here (see the figure).
 
     Columns: phase (0..1), then per frequency f: f<f>_time_s, f<f>_displacement_m (h - h0), f<f>_force_n.
-    meta['hysteresis_lbf'][f] = force spread at zero displacement (rising minus falling crossing), the loop width.
+    meta['hysteresis_lbf'][f] = loop width at zero displacement: force at the falling crossing (phase 0.5, height
+    decreasing = compression) minus that at the rising one (phase 0, extension); > 0 when heat exchange dissipates.
     """
+    if int(points) != points or points < 2 or points % 2:
+        raise ValueError(f"points = {points!r} is out of range: must be an even integer >= 2 "
+                         "(the falling zero crossing is sample points/2, phase 0.5)")
+    require_range("periods", periods, 1.0, 1e3)     # the loop is the last full period
     cols = {"phase": np.linspace(0.0, 1.0, points + 1)}
     hyst = {}
     for f in freqs:
@@ -165,13 +169,12 @@ def airspring_loops(freqs=(0.1, 0.5, 1.0), p0_psig=10.0, amp_in=1.0, h0_in=10.5,
         cols[f"{key}_displacement_m"] = x
         cols[f"{key}_force_n"] = F
         # zero crossings of the displacement (rising at phase 0 / 1, falling at phase 0.5)
-        rising = F[0]
-        falling = F[points // 2]
-        hyst[key] = float((falling - rising) / LBF)
+        hyst[key] = float((F[points // 2] - F[0]) / LBF)
     meta = dict(bench="airspring_loops", figure="seed Figure 4-11", source=SEED, freqs_hz=list(freqs),
-                p0_psig=p0_psig, amp_in=amp_in, h0_in=h0_in, kS_w_per_k=ks, periods=periods, dt_s=dt,
-                assumptions=["h0 = 10.5 in (Table 4-2; Figure 4-11 gives no height)",
-                             "loop = last of 3 periods; no display offsets applied"],
+                gas=dataclasses.asdict(gas), p0_psig=p0_psig, amp_in=amp_in, h0_in=h0_in, kS_w_per_k=ks,
+                periods=periods, dt_s=dt,
+                assumptions=[f"h0 = {h0_in:g} in (Table 4-2; Figure 4-11 gives no height)",
+                             f"loop = last of {periods} periods; no display offsets applied"],
                 hysteresis_lbf=hyst)
     return BenchResult(cols, meta)
 
@@ -191,8 +194,12 @@ def valve(pressures_psig=(36.0, 50.0, 65.0), n=1201, x_max_in=3.0, gas=Gas()):
 
     Columns: deflection_m, fill_area_<valve>_m2, exhaust_area_<valve>_m2 and mdot_<valve>_<p>psig_kgs.
     """
+    x_max = require_range("x_max_in", x_max_in, 1e-3, 10.0, "in") * IN
+    n = int(require_range("n", n, 3, 1e6))
+    for pg in pressures_psig:
+        require_range("pressures_psig", pg, 0.0, 1000.0, "psig")
     reg = regularization_level(CQ_PERRY, gas.gamma)
-    x = np.linspace(-x_max_in * IN, x_max_in * IN, int(n))
+    x = np.linspace(-x_max, x_max, n)
     cols = {"deflection_m": x}
     dead = {}
     for vt in (HADLEY_500, BARKSDALE_52321):
@@ -202,50 +209,49 @@ def valve(pressures_psig=(36.0, 50.0, 65.0), n=1201, x_max_in=3.0, gas=Gas()):
         cols[f"fill_area_{vt.name}_m2"] = fa
         cols[f"exhaust_area_{vt.name}_m2"] = ea
         dead[vt.name] = vt.dead_band
+        open_area = np.where(x > 0.0, fa, ea)   # A -> P through the fill area, A -> T through the exhaust area
         for pg in pressures_psig:
             pA = gas.psig(pg)
-            m = np.zeros_like(x)
-            for i, xi in enumerate(x):
-                if xi > 0.0 and fa[i] > 0.0:    # A -> P through the fill area
-                    m[i] = orifice_mdot(CQ_PERRY, fa[i], 0.0, pA, gas.T_ext, gas.p_atm, gas.T_ext, gas.gamma, gas.R,
-                                        reg)
-                elif xi < 0.0 and ea[i] > 0.0:  # A -> T through the exhaust area
-                    m[i] = orifice_mdot(CQ_PERRY, ea[i], 0.0, pA, gas.T_ext, gas.p_atm, gas.T_ext, gas.gamma, gas.R,
-                                        reg)
-            cols[f"mdot_{vt.name}_{pg:g}psig_kgs"] = m
+            cols[f"mdot_{vt.name}_{pg:g}psig_kgs"] = np.array(
+                [orifice_mdot(CQ_PERRY, a, 0.0, pA, gas.T_ext, gas.p_atm, gas.T_ext, gas.gamma, gas.R, reg)
+                 for a in open_area])
     meta = dict(bench="valve", figure="seed Figure 4-17 (set-up Figure 4-16)", source=SEED,
-                pressures_psig=list(pressures_psig), valves=[HADLEY_500.name, BARKSDALE_52321.name],
+                gas=dataclasses.asdict(gas), pressures_psig=list(pressures_psig),
+                valves=[HADLEY_500.name, BARKSDALE_52321.name],
                 dead_band_m=dead, sign="positive out of port A",
-                assumptions=["36/50/65 psi taken as gauge", "spool at rest: y = x (gain 1, no rod offset)",
-                             "T = 293.15 K upstream", "flow-area tables are the assumed ones of leveling_valve.py"])
+                assumptions=["port-A pressures " + "/".join(f"{pg:g}" for pg in pressures_psig) + " psi taken as gauge",
+                             "spool at rest: y = x (gain 1, no rod offset)", f"T = {gas.T_ext:g} K upstream",
+                             "flow-area tables are the assumed ones of leveling_valve.py"])
     return BenchResult(cols, meta)
 
 
 # =============================================================================================== pipes
-def _tank_pipe_layout(D, L, segments, inlet_kind, p_charge=101300.0):
-    """source -> pipe -> 6-gal adiabatic tank. inlet_kind 'boundary' (pressure source) or 'source' (mass source,
-    with a 'charge' boundary at p_charge behind a check valve into the tank, used only to set the initial state)."""
-    bnd = [Boundary("atm", 101300.0, 293.15)]
+def _tank_pipe_layout(D, L, segments, gas, p_charge=None):
+    """source -> pipe -> 6-gal adiabatic tank, all boundaries at p_atm and T_ext of `gas`. Without p_charge the
+    source is a pressure boundary 'src'; with p_charge it is a mass source 'inflow' (boundary 'flow_src') and a
+    'charge' boundary at p_charge behind a check valve into the tank sets the initial state."""
     chambers = [Chamber("tank", volume=TANK_6GAL, kS=0.0)]
-    elements = []
-    if inlet_kind == "boundary":
-        bnd.append(Boundary("src", 101300.0, 293.15))
-        elements.append(Pipe("src", "tank", D, L, segments, name="pipe"))
+    if p_charge is None:
+        bnd = [Boundary("src", gas.p_atm, gas.T_ext)]
+        elements = [Pipe("src", "tank", D, L, segments, name="pipe")]
     else:
-        bnd += [Boundary("flow_src", 101300.0, 293.15), Boundary("charge", p_charge, 293.15)]
+        bnd = [Boundary("flow_src", gas.p_atm, gas.T_ext), Boundary("charge", p_charge, gas.T_ext)]
         chambers.append(Chamber("inlet", volume=0.0, kS=0.0))     # the pipe's own port-1 half segment
-        elements += [MassSource("flow_src", "inlet", name="inflow"),
-                     Pipe("inlet", "tank", D, L, segments, name="pipe"),
-                     CheckValve("charge", "tank", name="charge")]  # only to set the initial pressure, then shut
+        elements = [MassSource("flow_src", "inlet", name="inflow"),
+                    Pipe("inlet", "tank", D, L, segments, name="pipe"),
+                    CheckValve("charge", "tank", name="charge")]  # only to set the initial pressure, then shut
     return Layout("pipe_bench", chambers=chambers, boundaries=bnd, elements=elements)
 
 
-PIPE_STEP_CASES = (  # (D m, L m): Figure 4-20 (a) diameters at 2 m, (b) lengths at 6 mm
-    (0.004, 2.0), (0.006, 2.0), (BORE_BALANCED, 2.0), (0.006, 1.0), (0.006, 3.0), (0.006, 6.0))
+PIPE_STEP_L = 2.0              # m, length of the diameter cases, Figure 4-20 (a)
+PIPE_STEP_D = BORE["oe"]       # m, bore of the length cases (the OE 6 mm), Figure 4-20 (b)
+PIPE_STEP_CASES = (            # (D m, L m): (a) D = 4, 6, 10.16 mm at 2 m, (b) L = 1, 3, 6 m at 6 mm
+    tuple((D, PIPE_STEP_L) for D in (0.004, BORE["oe"], BORE["balanced"]))
+    + tuple((PIPE_STEP_D, L) for L in (1.0, 3.0, 6.0)))
 
 
 def _case_name(D, L):
-    return f"d{D * 1e3:g}mm_l{L:g}m"
+    return f"d{D / MM:g}mm_l{L:g}m"
 
 
 def pipe_step(cases=PIPE_STEP_CASES, p_step_psig=100.0, t_step=0.1, t_end=3.0, dt=1e-3, segments=10, gas=Gas()):
@@ -262,14 +268,16 @@ def pipe_step(cases=PIPE_STEP_CASES, p_step_psig=100.0, t_step=0.1, t_end=3.0, d
     meta['t50_s'] / meta['t90_s'][case] = time from the step to 50 / 90 % of the pressure rise (inf if not reached
     in the run); meta['final_gap'][case] = relative gap (p_src - p_tank)/(p_src - p_atm) at the end.
     """
+    require_positive("dt", dt, "s")
+    require_range("t_step", t_step, 0.0, require_positive("t_end", t_end, "s"), "s")
+    p_hi = gas.psig(require_positive("p_step_psig", p_step_psig, "psig"))
     n = int(round(t_end / dt))
     t = np.arange(n + 1) * dt
-    p_hi = gas.psig(p_step_psig)
     src = np.where(t >= t_step - 1e-12, p_hi, gas.p_atm)
     cols = {"time_s": t, "source_pa": src}
     t50, t90, gap = {}, {}, {}
     for D, L in cases:
-        lay = _tank_pipe_layout(D, L, segments, "boundary")
+        lay = _tank_pipe_layout(D, L, segments, gas)
         net = Network(lay, gas)
         net.initialize([], [])
         it = net.node_index("tank")
@@ -287,16 +295,18 @@ def pipe_step(cases=PIPE_STEP_CASES, p_step_psig=100.0, t_step=0.1, t_end=3.0, d
         gap[name] = float(1.0 - frac[-1])
     meta = dict(bench="pipe_step", figure="seed Figure 4-20 (set-up Figure 4-19)", source=SEED,
                 cases=[dict(D_m=D, L_m=L, column=f"tank_pa_{_case_name(D, L)}") for D, L in cases],
-                p_step_psig=p_step_psig, t_step_s=t_step, segments=segments, dt_s=dt, tank_m3=TANK_6GAL,
-                assumptions=["step amplitude 100 psig and step time 0.1 s assumed (seed prints neither)",
-                             "tank adiabatic (kS = 0), source gas at 293.15 K",
+                gas=dataclasses.asdict(gas), p_step_psig=p_step_psig, t_step_s=t_step, segments=segments, dt_s=dt,
+                tank_m3=TANK_6GAL,
+                assumptions=[f"step amplitude {p_step_psig:g} psig and step time {t_step:g} s assumed "
+                             "(seed prints neither)",
+                             f"tank adiabatic (kS = 0), source gas at {gas.T_ext:g} K",
                              f"pipe in {segments} segments, volume lumped at the nodes"],
                 t50_s=t50, t90_s=t90, final_gap=gap)
     return BenchResult(cols, meta)
 
 
 def _run_sine(D, L, freq, amp, t_end, dt, segments, p0, gas):
-    lay = _tank_pipe_layout(D, L, segments, "source", p_charge=p0)
+    lay = _tank_pipe_layout(D, L, segments, gas, p_charge=p0)
     net = Network(lay, gas)
     net.initialize([], [])                     # every node takes the 'charge' pressure behind the check valve
     net.set_boundary("charge", p=gas.p_atm)    # ... which then stays shut (tank above it)
@@ -323,8 +333,8 @@ def _run_sine(D, L, freq, amp, t_end, dt, segments, p0, gas):
     return t, q, out
 
 
-def pipe_sine(D=BORE_BALANCED, L=2.032, freq=0.25, amp_lbs=0.0088, p0_psig=43.3, t_end=8.0, dt=1e-3, segments=10,
-              gas=Gas()):
+def pipe_sine(D=BORE["balanced"], L=SINE_PIPE_LENGTH, freq=0.25, amp_lbs=SINE_INFLOW_LBS, p0_psig=SINE_P0_PSIG,
+              t_end=8.0, dt=1e-3, segments=10, gas=Gas()):
     """Sinusoidal inflow through a pipe into a 6-gallon tank (seed §4.4.2, Figure 4-21 bench, Table 4-3, Fig. 4-22).
 
     Set-up: prescribed mass inflow q(t) = 0.0088 lb/s * sin(2 pi 0.25 t) (= 3.99e-3 kg/s amplitude; negative half
@@ -340,15 +350,19 @@ def pipe_sine(D=BORE_BALANCED, L=2.032, freq=0.25, amp_lbs=0.0088, p0_psig=43.3,
     outlet_temperature_k (temperature of the gas crossing port 2: the last pipe node's when flowing into the tank,
     the tank's otherwise), tank_temperature_k, inlet_temperature_k.
     """
-    amp = amp_lbs * LB
-    p0 = gas.psig(p0_psig)
+    amp = require_positive("amp_lbs", amp_lbs, "lb/s") * LB
+    p0 = gas.psig(require_positive("p0_psig", p0_psig, "psig"))
+    require_positive("freq", freq, "Hz")
+    require_range("t_end", t_end, 1.0 / freq, 1e4, "s")   # the amplitude ratio needs one full period
+    require_positive("dt", dt, "s")
     t, q, o = _run_sine(D, L, freq, amp, t_end, dt, segments, p0, gas)
     sel = t >= t_end - 1.0 / freq - 1e-9
     meta = dict(bench="pipe_sine", figure="seed Figure 4-22 (set-up Figure 4-21, Table 4-3)", source=SEED,
-                D_m=D, L_m=L, freq_hz=freq, amp_kgs=amp, p0_abs_pa=p0, segments=segments, dt_s=dt,
+                gas=dataclasses.asdict(gas), D_m=D, L_m=L, freq_hz=freq, amp_kgs=amp, p0_abs_pa=p0,
+                segments=segments, dt_s=dt,
                 tank_m3=TANK_6GAL,
-                assumptions=["43.3 psi initial pressure taken as gauge (Table 4-3 SI value 298543 Pa)",
-                             "pipe and tank adiabatic; inflowing gas at 293.15 K",
+                assumptions=[f"{p0_psig:g} psi initial pressure taken as gauge (Table 4-3 SI value 298543 Pa)",
+                             f"pipe and tank adiabatic; inflowing gas at {gas.T_ext:g} K",
                              f"pipe in {segments} segments"],
                 outlet_amplitude_ratio=_first_harmonic(t[sel][:-1], o["m_out"][sel][:-1], freq) / amp,
                 inlet_pressure_swing_psi=float(np.ptp(o["p_in"]) / PSI),
@@ -363,43 +377,47 @@ def _segments_for(L, seg_length=0.4, lo=3, hi=10):
     return int(min(hi, max(lo, round(L / seg_length))))
 
 
-def pipe_attenuation(lengths=(1.0, 2.0, 4.0, 6.0, 8.0, 10.0, 15.0, 20.0), freqs=(0.25, 5.0), D=BORE_BALANCED,
-                     amp_lbs=0.0088, p0_psig=43.3, periods=1.25, dt=2e-3, steps_per_period=40, gas=Gas()):
+def pipe_attenuation(lengths=(1.0, 2.0, 4.0, 6.0, 8.0, 10.0, 15.0, 20.0), freqs=(0.25, 5.0), D=BORE["balanced"],
+                     amp_lbs=SINE_INFLOW_LBS, p0_psig=SINE_P0_PSIG, periods=1.25, dt=2e-3, steps_per_period=40,
+                     gas=Gas()):
     """Outlet/inlet mass-flow amplitude ratio vs pipe length (seed §4.4.2, Figure 4-23).
 
     Set-up as pipe_sine() (0.0088 lb/s inflow, 0.4 in bore, 6-gal tank, 43.3 psig start) for pipe lengths 1..20 m
     at the seed's 0.25 Hz and at 5 Hz (assumed: a higher frequency where the pipe's resistance makes the
     attenuation frequency dependent; at 0.25 Hz the pipe is quasi-static and the ratio is close to
     V_tank/(V_tank + V_pipe)). Pipe segments: L / 0.4 m rounded, at least 3, at most 10 (20 segments change the
-    20-m ratio by 0.2 %). Each run lasts
-    `periods` = 1.25 periods from rest (the pipe's own time constants are milliseconds, so the response is
-    periodic after a few ms; the tank pressure oscillates about its start since the inflow has zero mean from
-    t = 0); the ratio is the first-harmonic amplitude of the outlet flow over the last full period divided by the
-    inflow amplitude. dt = min(2 ms, period / 40): 2 ms at 0.25 Hz, 0.5 ms at 5 Hz (the ratio changes by < 1e-5
-    against 1 ms / 0.25 ms steps).
+    20-m ratio by 0.2 %). Each run lasts `periods` = 1.25 periods from rest (the pipe's own time constants are
+    milliseconds, so the response is periodic after a few ms; the inflow sin(2 pi f t) starts at zero, so the
+    stored mass, and with it the tank pressure, swings between its start and start + 2 amp/omega, never below);
+    the ratio is the first-harmonic amplitude of the outlet flow over the last full period divided by the inflow
+    amplitude. dt = min(2 ms, period / 40): 2 ms at 0.25 Hz, 0.5 ms at 5 Hz (the ratio changes by < 1e-5 against
+    1 ms / 0.25 ms steps).
 
     Columns: length_m, segments, ratio_<f>hz for each frequency, quasi_static_ratio (V_tank/(V_tank + V_pipe)).
     """
-    amp = amp_lbs * LB
-    p0 = gas.psig(p0_psig)
+    amp = require_positive("amp_lbs", amp_lbs, "lb/s") * LB
+    p0 = gas.psig(require_positive("p0_psig", p0_psig, "psig"))
+    require_range("periods", periods, 1.0, 1e3)                 # the ratio needs one full period
+    require_positive("dt", dt, "s")
+    require_positive("steps_per_period", steps_per_period)
+    for f in freqs:
+        require_positive("freqs", f, "Hz")
     cols = {"length_m": np.asarray(lengths, float), "segments": np.array([_segments_for(L) for L in lengths], float)}
     for f in freqs:
         step = min(dt, 1.0 / (steps_per_period * f))
+        n_per = int(round(1.0 / (f * step)))
         r = []
         for L in lengths:
-            seg = _segments_for(L)
-            t_end = periods / f
-            t, q, o = _run_sine(D, L, f, amp, t_end, step, seg, p0, gas)
-            n_per = int(round(1.0 / (f * step)))
+            t, q, o = _run_sine(D, L, f, amp, periods / f, step, _segments_for(L), p0, gas)
             r.append(_first_harmonic(t[-n_per - 1:-1], o["m_out"][-n_per - 1:-1], f) / amp)
         cols[f"ratio_{f:g}hz"] = np.array(r)
     vp = np.pi * D ** 2 / 4.0 * np.asarray(lengths, float)
     cols["quasi_static_ratio"] = TANK_6GAL / (TANK_6GAL + vp)
-    meta = dict(bench="pipe_attenuation", figure="seed Figure 4-23", source=SEED, freqs_hz=list(freqs), D_m=D,
-                amp_kgs=amp, p0_abs_pa=p0, periods=periods,
+    meta = dict(bench="pipe_attenuation", figure="seed Figure 4-23", source=SEED, gas=dataclasses.asdict(gas),
+                freqs_hz=list(freqs), D_m=D, amp_kgs=amp, p0_abs_pa=p0, periods=periods,
                 assumptions=["second frequency 5 Hz assumed (seed shows 0.25 Hz only)",
                              "ratio = first harmonic of the outlet flow over the last period / inflow amplitude",
-                             "43.3 psi taken as gauge; pipe and tank adiabatic"])
+                             f"{p0_psig:g} psi taken as gauge; pipe and tank adiabatic"])
     return BenchResult(cols, meta)
 
 
@@ -416,27 +434,29 @@ def raised_cosine(t, t0, duration, height):
     return np.where((t > t0) & (t < t0 + duration), 0.5 * height * (1.0 - np.cos(2.0 * np.pi * s)), 0.0)
 
 
-def _supply(lay, tag, D, L_supply, tank="tank"):
-    """tank -> check valve -> supply pipe -> valve port P; returns the P and A chamber names."""
+def _tractor_supply_layout(name, springs, tag, D, gas):
+    """Layout with `springs` (tractor airsprings), a 120 psig ideal 'tank' (Table C-2) and 'atm', and the supply
+    'tank' -> check valve -> supply pipe (PIPE_GEOMETRY tractor 'supply_balanced') -> valve port P; returns the
+    layout and the P and A chamber names (the caller adds the valve and the delivery pipes)."""
     out, P, A = f"{tag}_check_out", f"{tag}_valve_P", f"{tag}_valve_A"
-    lay.chambers += [Chamber(out), Chamber(P), Chamber(A)]
-    lay.elements += [CheckValve(tank, out, name=f"{tag}_check"), Pipe(out, P, D, L_supply, name=f"{out}~{P}")]
-    return P, A
+    lay = Layout(name, airsprings=[Airspring(s, TRACTOR_AIRSPRING) for s in springs],
+                 boundaries=[Boundary("tank", gas.p_atm + TANK_GAUGE, gas.T_ext),
+                             Boundary("atm", gas.p_atm, gas.T_ext)],
+                 chambers=[Chamber(out), Chamber(P), Chamber(A)])
+    lay.elements += [CheckValve("tank", out, name=f"{tag}_check"),
+                     Pipe(out, P, D, PIPE_GEOMETRY["tractor"]["supply_balanced"], name=f"{out}~{P}")]
+    return lay, P, A
 
 
-def half_suspension_layout(D=BORE_BALANCED, gas=Gas()):
+def half_suspension_layout(D=BORE["balanced"], gas=Gas()):
     """Left side of the balanced tractor tandem (seed Figure 4-24): 120 psig tank -> check valve -> 3.2 m supply
     pipe -> Hadley 500 -> 0.85 m pipes to the middle (axle 1) and rear (axle 2) left airsprings (lengths and bore
     as layout.unit_layout('tractor', 'balanced'), which builds the same side)."""
-    g = PIPE_GEOMETRY["tractor"]
     mid, rear = spring_name("tractor", 1, "left"), spring_name("tractor", 2, "left")
-    lay = Layout("tractor_balanced_left_half",
-                 airsprings=[Airspring(mid, TRACTOR_AIRSPRING), Airspring(rear, TRACTOR_AIRSPRING)],
-                 boundaries=[Boundary("tank", gas.p_atm + SUPPLY_GAUGE, gas.T_ext), Boundary("atm", gas.p_atm, gas.T_ext)])
-    P, A = _supply(lay, "left", D, g["supply_balanced"])
+    lay, P, A = _tractor_supply_layout("tractor_balanced_left_half", (mid, rear), "left", D, gas)
     lay.elements.append(LevelingValve("tractor_left", HADLEY_500, P, A, "atm", senses=(mid, rear)))
     for s in (mid, rear):
-        lay.elements.append(Pipe(A, s, D, g["valve_to_spring"], name=f"{A}~{s}"))
+        lay.elements.append(Pipe(A, s, D, PIPE_GEOMETRY["tractor"]["valve_to_spring"], name=f"{A}~{s}"))
     return lay.validate()
 
 
@@ -465,17 +485,26 @@ def half_suspension(p0_psig=70.0, bump_in=3.0, bump_duration=0.06, t_bump=0.5, d
     pressure_mid_pa, pressure_rear_pa (absolute), valve_mdot_kgs (fill - exhaust into the springs),
     valve_deflection_m (sensed mean), force_mid_n, force_rear_n, tire_force_mid_n, tire_force_rear_n.
     """
+    p0 = gas.psig(require_positive("p0_psig", p0_psig, "psig"))
+    bump = require_nonnegative("bump_in", bump_in, "in") * IN
+    require_positive("bump_duration", bump_duration, "s")
+    require_nonnegative("t_bump", t_bump, "s")
+    require_nonnegative("delay", delay, "s")
+    require_range("t_end", t_end, t_bump + delay + bump_duration, 1e4, "s")   # both bumps inside the run
+    require_positive("dt", dt, "s")
+    require_positive("m_u", m_u, "kg")
+    require_positive("k_t", k_t, "N/m")
+    require_nonnegative("c", c, "N s/m")
     lay = half_suspension_layout(gas=gas)
     net = Network(lay, gas)
     h_d = TRACTOR_AIRSPRING.design_height
-    p0 = gas.psig(p0_psig)
     net.initialize([h_d, h_d], [p0, p0], deflections=0.0)
-    F_s0 = (p0 - gas.p_atm) * area(TRACTOR_AIRSPRING.coeffs(), h_d)
-    F_t0 = F_s0 + m_u * G0
+    F_s0 = net.forces[0]            # = (p0 - p_atm) A_e(11 in), both springs; the end stops are inactive at 11 in
+    F_t0 = F_s0 + m_u * G0          # tire preload that balances spring and axle weight at z = 0
     n = int(round(t_end / dt))
     t = np.arange(n + 1) * dt
-    road = np.vstack([raised_cosine(t, t_bump, bump_duration, bump_in * IN),
-                      raised_cosine(t, t_bump + delay, bump_duration, bump_in * IN)])
+    road = np.vstack([raised_cosine(t, t_bump, bump_duration, bump),
+                      raised_cosine(t, t_bump + delay, bump_duration, bump)])
     z = np.zeros(2)
     v = np.zeros(2)
     F = net.forces.copy()
@@ -497,12 +526,16 @@ def half_suspension(p0_psig=70.0, bump_in=3.0, bump_duration=0.06, t_bump=0.5, d
     meta = dict(bench="half_suspension", figure="seed Figures 4-25..4-27 (model Figure 4-24)", source=SEED,
                 p0_psig=p0_psig, static_spring_force_n=float(F_s0), static_tire_force_n=float(F_t0),
                 tire_static_deflection_m=float(F_t0 / k_t), m_u_kg=m_u, k_t_n_per_m=k_t, damper_n_s_per_m=c,
-                bump_m=bump_in * IN, bump_duration_s=bump_duration, t_bump_s=t_bump, delay_s=delay, dt_s=dt,
-                assumptions=["body fixed; payload share chosen so the springs sit at 70 psig at 11 in: "
-                             f"static load {F_s0 / LBF:.0f} lbf per airspring",
-                             "unsprung mass 1000 lbf/g and tire 10500 lbf/in per axle end (Table B-1)",
-                             "one 31 kN s/m damper per axle end (Table C-1)",
-                             "pipe lengths 3.2 m supply, 0.85 m valve-to-spring (layout.PIPE_GEOMETRY)",
+                gas=dataclasses.asdict(gas), bump_m=bump, bump_duration_s=bump_duration, t_bump_s=t_bump,
+                delay_s=delay, dt_s=dt,
+                assumptions=[f"body fixed; payload share chosen so the springs sit at {p0_psig:g} psig at "
+                             f"{h_d / IN:g} in: static load {F_s0 / LBF:.0f} lbf per airspring",
+                             f"unsprung mass {m_u * G0 / LBF:g} lbf/g and tire {k_t * IN / LBF:g} lbf/in per axle end "
+                             "(Table B-1)",
+                             f"one {c:g} N s/m damper per axle end (Table C-1)",
+                             f"pipe lengths {PIPE_GEOMETRY['tractor']['supply_balanced']:g} m supply, "
+                             f"{PIPE_GEOMETRY['tractor']['valve_to_spring']:g} m valve-to-spring "
+                             "(layout.PIPE_GEOMETRY)",
                              "tire is a point-contact spring without damping that can leave the road"],
                 peak_pressure_mid_psig=float((p[:, 0].max() - gas.p_atm) / PSI),
                 peak_pressure_rear_psig=float((p[:, 1].max() - gas.p_atm) / PSI),
@@ -517,21 +550,25 @@ def half_suspension(p0_psig=70.0, bump_in=3.0, bump_duration=0.06, t_bump=0.5, d
 
 
 # =============================================================================================== raise / lower
-RAISE_LOWER_PIPES = {"supply": 3.2, "valve_to_left_tee": 0.3, "valve_to_right_tee": 1.06, "tee_to_spring": 0.85}
+RAISE_LOWER_PIPES = {   # m; the seed gives no lengths (Figure 4-28 shows the topology only)
+    "supply": PIPE_GEOMETRY["tractor"]["supply_balanced"],
+    "valve_to_left_tee": 0.3,    # assumed: valve on the left rail, tee below it (drop and offset only)
+    "valve_to_right_tee": PIPE_GEOMETRY["tractor"]["cross"],   # the frame crossing to the right rail
+    "tee_to_spring": PIPE_GEOMETRY["tractor"]["valve_to_spring"],
+}
 
 
-def raise_lower_layout(D=BORE_BALANCED, gas=Gas()):
+def raise_lower_layout(D=BORE["balanced"], gas=Gas()):
     """One Hadley 500 feeding all four drive-axle airsprings through two tees (seed Figure 4-28): 120 psig tank ->
     check valve -> 3.2 m supply -> valve; port A -> 0.3 m -> left tee, port A -> 1.06 m (frame crossing) -> right
     tee; each tee -> 0.85 m -> front and rear airspring of its side. Bore 10.16 mm (balanced system, Table B-2).
     Pipe lengths assumed from the tractor geometry of layout.PIPE_GEOMETRY."""
     springs = [spring_name("tractor", a, s) for a in (1, 2) for s in ("left", "right")]
-    lay = Layout("tractor_raise_lower", airsprings=[Airspring(s, TRACTOR_AIRSPRING) for s in springs],
-                 boundaries=[Boundary("tank", gas.p_atm + SUPPLY_GAUGE, gas.T_ext), Boundary("atm", gas.p_atm, gas.T_ext)])
-    P, A = _supply(lay, "lever", D, RAISE_LOWER_PIPES["supply"])
+    lay, P, A = _tractor_supply_layout("tractor_raise_lower", springs, "lever", D, gas)
     lay.elements.append(LevelingValve("lever_valve", HADLEY_500, P, A, "atm", senses=tuple(springs)))
-    for side, L in (("left", RAISE_LOWER_PIPES["valve_to_left_tee"]), ("right", RAISE_LOWER_PIPES["valve_to_right_tee"])):
+    for side in ("left", "right"):
         tee = f"tee_{side}"
+        L = RAISE_LOWER_PIPES[f"valve_to_{side}_tee"]
         lay.chambers.append(Chamber(tee))
         lay.elements.append(Pipe(A, tee, D, L, name=f"{A}~{tee}"))
         for a in (1, 2):
@@ -548,8 +585,8 @@ def triangle(t, peak, t_peak, t_end):
     return peak * np.minimum(up, down)
 
 
-def _lever_run(cmd, t, dt, m_s, c_total, p0, gas):
-    lay = raise_lower_layout(gas=gas)
+def _lever_run(lay, cmd, t, dt, m_s, c_total, p0, gas):
+    """One lever run from rest: body heave z on the airsprings of `lay` (all at 11 in + z, absolute p0)."""
     net = Network(lay, gas)
     h_d = TRACTOR_AIRSPRING.design_height
     ns = len(lay.airsprings)
@@ -571,8 +608,8 @@ def _lever_run(cmd, t, dt, m_s, c_total, p0, gas):
     return p, h, zz, md
 
 
-def raise_lower(axle_load_lb=12000.0, unsprung_lb=4000.0, amp_in=1.5, t_peak=5.0, t_cmd_end=10.0, t_end=15.0, dt=1e-3,
-                c=DAMPER, n_dampers=4, gas=Gas()):
+def raise_lower(axle_load_lb=12000.0, unsprung_kg=4 * UNSPRUNG_MASS, amp_in=1.5, t_peak=5.0, t_cmd_end=10.0,
+                t_end=15.0, dt=1e-3, c=DAMPER, n_dampers=4, gas=Gas()):
     """Raising and lowering the loaded tractor drive tandem by the lever arm (seed §4.6, Figures 4-28..4-34).
 
     Pneumatics: raise_lower_layout() (one Hadley 500 valve, 120 psig supply, tees to all four airsprings, 10.16 mm
@@ -590,16 +627,26 @@ def raise_lower(axle_load_lb=12000.0, unsprung_lb=4000.0, amp_in=1.5, t_peak=5.0
     Columns: time_s, and for run in (raise, lower): <run>_lever_m, <run>_pressure_pa (mean of the four, absolute),
     <run>_height_m (airspring height), <run>_heave_m (body heave from 11 in), <run>_valve_mdot_kgs.
     """
-    m_s = (axle_load_lb - unsprung_lb) * LB
+    m_s = (require_positive("axle_load_lb", axle_load_lb, "lb") * LB
+           - require_nonnegative("unsprung_kg", unsprung_kg, "kg"))
+    require_positive("sprung mass (axle_load_lb x LB - unsprung_kg)", m_s, "kg")
+    amp = require_positive("amp_in", amp_in, "in") * IN
+    require_positive("t_peak", t_peak, "s")
+    require_range("t_cmd_end", t_cmd_end, t_peak * (1 + 1e-9), 1e4, "s")
+    require_range("t_end", t_end, t_cmd_end, 1e4, "s")
+    require_positive("dt", dt, "s")
+    require_nonnegative("c", c, "N s/m")
+    require_positive("n_dampers", n_dampers)
+    lay = raise_lower_layout(gas=gas)
     h_d = TRACTOR_AIRSPRING.design_height
-    p0 = gas.p_atm + m_s * G0 / (4.0 * area(TRACTOR_AIRSPRING.coeffs(), h_d))
+    p0 = gas.p_atm + m_s * G0 / (len(lay.airsprings) * area(TRACTOR_AIRSPRING.coeffs(), h_d))
     n = int(round(t_end / dt))
     t = np.arange(n + 1) * dt
     cols = {"time_s": t}
     summary = {}
     for run, sign in (("raise", 1.0), ("lower", -1.0)):
-        cmd = triangle(t, sign * amp_in * IN, t_peak, t_cmd_end)
-        p, h, z, md = _lever_run(cmd, t, dt, m_s, n_dampers * c, p0, gas)
+        cmd = triangle(t, sign * amp, t_peak, t_cmd_end)
+        p, h, z, md = _lever_run(lay, cmd, t, dt, m_s, n_dampers * c, p0, gas)
         cols[f"{run}_lever_m"] = cmd
         cols[f"{run}_pressure_pa"] = p
         cols[f"{run}_height_m"] = h
@@ -609,20 +656,14 @@ def raise_lower(axle_load_lb=12000.0, unsprung_lb=4000.0, amp_in=1.5, t_peak=5.0
                             final_pressure_psig=float((p[-1] - gas.p_atm) / PSI),
                             extreme_pressure_psig=float((p[np.argmax(abs(p - p0))] - gas.p_atm) / PSI))
     meta = dict(bench="raise_lower", figure="seed Figures 4-33/4-34 (set-up Figures 4-28, 4-29, 4-32)", source=SEED,
-                sprung_mass_kg=m_s, p0_psig=float((p0 - gas.p_atm) / PSI), amp_in=amp_in, t_peak_s=t_peak,
-                t_cmd_end_s=t_cmd_end, dt_s=dt, dampers=n_dampers, damper_n_s_per_m=c,
-                pipes_m=dict(RAISE_LOWER_PIPES), bore_m=BORE_BALANCED,
-                assumptions=["lever command triangles +-1.5 in peaking at 5 s, ending at 10 s (assumed)",
-                             "sprung mass = 12000 lb - 4 x 1000 lb; heave only, axles fixed",
-                             "10.16 mm pipes; lengths 3.2 (supply), 0.3/1.06 (to tees), 0.85 m (to springs)"],
+                gas=dataclasses.asdict(gas), sprung_mass_kg=m_s, p0_psig=float((p0 - gas.p_atm) / PSI),
+                amp_in=amp_in, t_peak_s=t_peak, t_cmd_end_s=t_cmd_end, dt_s=dt, dampers=n_dampers, damper_n_s_per_m=c,
+                pipes_m=dict(RAISE_LOWER_PIPES), bore_m=BORE["balanced"],
+                assumptions=[f"lever command triangles +-{amp_in:g} in peaking at {t_peak:g} s, ending at "
+                             f"{t_cmd_end:g} s (assumed)",
+                             f"sprung mass = {axle_load_lb:g} lb - {unsprung_kg:.1f} kg unsprung (4 x 1000 lbf, "
+                             "Table B-1); heave only, axles fixed",
+                             f"{BORE['balanced'] / MM:g} mm pipes; lengths (m) {dict(RAISE_LOWER_PIPES)}"],
                 summary=summary)
     return BenchResult(cols, meta)
 
-
-BENCHES = {
-    "airspring": airspring,
-    "valve": valve,
-    "pipe": pipe,
-    "half-suspension": half_suspension,
-    "raise-lower": raise_lower,
-}

@@ -22,10 +22,9 @@ from dataclasses import dataclass, field
 import numba as nb
 import numpy as np
 
-from .units import IN
+from .units import IN, MM2
 from .validate import require_positive, require_range
 
-MM2 = 1e-6
 
 
 @dataclass(frozen=True)

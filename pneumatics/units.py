@@ -3,6 +3,9 @@
 Multiply a seed value by the constant to get SI (e.g. ``11 * IN`` -> metres, ``70 * PSI`` -> pascal gauge).
 """
 IN = 0.0254            # m per inch
+MM = 1e-3              # m per millimetre
+MM2 = MM * MM          # m^2 per square millimetre
+G = 1e-3               # kg per gram (g/s flows in figures)
 IN2 = IN * IN          # m^2 per square inch
 IN3 = IN2 * IN         # m^3 per cubic inch
 FT = 0.3048            # m per foot

@@ -1,12 +1,17 @@
 """Physics checks of the chapter-4 benches (pneumatics/benches.py) and of the `semiroll bench` CLI."""
+import inspect
+import json
+
 import numpy as np
 import pytest
 
-from maneuvers.cli import main
+from maneuvers.cli import AIRSPRING_DEFAULTS, main
 from pneumatics import benches as B
 from pneumatics.airspring import TRACTOR_AIRSPRING, area
 from pneumatics.gas import Gas
-from pneumatics.units import IN, PSI
+from pneumatics.layout import BORE
+from pneumatics.leveling_valve import HADLEY_500
+from pneumatics.units import G0, IN, PSI
 
 GAS = Gas()
 AIRSPRING_HEADER = "time_s,height_m,pressure_pa,temperature_k,force_n,volume_m3"
@@ -39,6 +44,12 @@ def test_airspring_force_is_gauge_pressure_times_effective_area():
     assert r["height_m"][0] == pytest.approx(10.5 * IN)
 
 
+def test_airspring_bad_height_names_field_value_and_range_in_inches():
+    with pytest.raises(ValueError, match=r"h0_in \(for amplitude 1 in\) = 16 in is out of range: valid range is "
+                                         r"\[8.6, 15.5\] in"):
+        B.airspring(h0_in=16.0)
+
+
 def test_airspring_default_heat_transfer_shows_hysteresis_shrinking_with_frequency():
     loops = B.airspring_loops(freqs=(0.1, 1.0), periods=2)
     hy = loops.meta["hysteresis_lbf"]
@@ -66,15 +77,31 @@ def test_valve_dead_band_and_hadley_asymmetry():
     assert np.all(m65[m36 > 0] > m36[m36 > 0])            # more flow at higher port-A pressure
 
 
+def test_valve_flow_is_linear_in_area_hadley_exhaust_1_6_times_fill_barksdale_symmetric():
+    """Same upstream (port A) and downstream (atmosphere) states on both sides: the orifice flow scales with the
+    area alone, so mdot(-x)/mdot(x) is the area ratio: 8/5 mm^2 for the Hadley (leveling_valve.py), 1 for the
+    symmetric Barksdale. The deflection grid is symmetric, so column[::-1] is the mirror point."""
+    r = B.valve()
+    x = r["deflection_m"]
+    fill = x > 0.5 * HADLEY_500.dead_band
+    for pg in r.meta["pressures_psig"]:
+        h = r[f"mdot_hadley_500_{pg:g}psig_kgs"]
+        np.testing.assert_allclose(h[::-1][fill] / h[fill], 1.6, rtol=1e-9)
+        b = r[f"mdot_barksdale_52321_{pg:g}psig_kgs"]
+        np.testing.assert_allclose(b[::-1], b, rtol=1e-12, atol=0.0)
+
+
 # ------------------------------------------------------------------------------------------------ pipes
 def test_pipe_step_fills_tank_and_wider_pipe_fills_faster():
-    cases = ((0.004, 2.0), (0.006, 2.0), (B.BORE_BALANCED, 2.0))
+    cases = ((0.004, 2.0), (BORE["oe"], 2.0), (BORE["balanced"], 2.0))
     r = B.pipe_step(cases=cases)
     p_src = r["source_pa"][-1]
     assert p_src == pytest.approx(GAS.psig(100.0))
     cols = [c["column"] for c in r.meta["cases"]]
     wide = r[cols[-1]]
-    assert abs(wide[-1] - p_src) / p_src < 0.005          # 10.16 mm x 2 m: within 0.5 % at 3 s
+    # 10.16 mm x 2 m: settled at 3 s; at rest the rigid tank sits exactly at the source pressure
+    assert abs(wide[-1] - p_src) / p_src < 1e-6
+    assert r.meta["final_gap"][cols[-1][len("tank_pa_"):]] < 1e-6
     assert np.all(wide <= p_src * (1 + 1e-9))             # no overshoot into a rigid tank through a resistive pipe
     # larger diameter fills faster: the tank pressure is ordered at every time and the times to 10/50/90 % are
     # monotone (inf = not reached within 3 s)
@@ -92,13 +119,20 @@ def test_pipe_step_fills_tank_and_wider_pipe_fills_faster():
     assert t10[0] > t10[1] > t10[2]
 
 
-def test_pipe_sine_outlet_amplitude_not_above_inlet():
+def test_pipe_sine_outlet_amplitude_and_tank_swing_match_the_quasi_static_adiabatic_limit():
     r = B.pipe_sine(t_end=4.0)
-    amp = r.meta["amp_kgs"]
+    m = r.meta
+    amp = m["amp_kgs"]
     assert np.max(np.abs(r["inflow_kgs"])) == pytest.approx(amp, rel=1e-6)
     last = r["time_s"] >= 0.5                                # past the start-up of the pipe (ms)
     assert np.max(np.abs(r["outlet_mdot_kgs"][last])) <= amp * (1 + 1e-9)
-    assert r.meta["outlet_amplitude_ratio"] <= 1.0
+    # 0.25 Hz is quasi-static for a 2 m pipe: the pipe keeps its volume share of the inflow ...
+    v_pipe = np.pi * m["D_m"] ** 2 / 4 * m["L_m"]
+    v_tot = m["tank_m3"] + v_pipe
+    assert m["outlet_amplitude_ratio"] == pytest.approx(m["tank_m3"] / v_tot, rel=0.01)
+    # ... and the adiabatic volumes swing by gamma R T0 (2 amp / omega) / V (stored mass over a half period)
+    swing = GAS.gamma * GAS.R * GAS.T_ext * 2 * amp / (2 * np.pi * m["freq_hz"]) / v_tot
+    assert m["outlet_pressure_swing_psi"] == pytest.approx(swing / PSI, rel=0.01)
     # the tank (port 2) swings as much as the inlet at 0.25 Hz: the pipe is quasi-static
     assert r.meta["outlet_pressure_swing_psi"] == pytest.approx(r.meta["inlet_pressure_swing_psi"], rel=0.01)
     # started at 43.3 psig (taken as gauge)
@@ -111,8 +145,8 @@ def test_pipe_attenuation_grows_with_length():
         ratio = r[f"ratio_{f:g}hz"]
         assert np.all(ratio <= 1.0)
         assert np.all(np.diff(ratio) < 0.0)
-    # at 0.25 Hz the pipe only stores gas: the ratio is close to V_tank / (V_tank + V_pipe)
-    np.testing.assert_allclose(r["ratio_0.25hz"], r["quasi_static_ratio"], atol=0.02)
+    # at 0.25 Hz the pipe only stores gas: the ratio is V_tank / (V_tank + V_pipe) within 1 %
+    np.testing.assert_allclose(r["ratio_0.25hz"], r["quasi_static_ratio"], rtol=0.01)
     # at 5 Hz a 20 m pipe attenuates more than at 0.25 Hz
     assert r["ratio_5hz"][-1] < r["ratio_0.25hz"][-1]
 
@@ -123,9 +157,15 @@ def test_half_suspension_bump_raises_middle_then_rear_pressure():
     t = r["time_s"]
     p0 = GAS.psig(70.0)
     pm, pr = r["pressure_mid_pa"], r["pressure_rear_pa"]
+    # static equilibrium holds until the bump (t = 0.5 s): no drift of the pneumatics or the axles
     before = t < 0.5
-    assert np.max(np.abs(pm[before] - p0)) < 1.0             # static equilibrium holds (Pa)
-    assert np.max(np.abs(r["deflection_mid_m"][before])) < 1e-9
+    for key in ("pressure_mid_pa", "pressure_rear_pa"):
+        assert np.max(np.abs(r[key][before] - p0)) < 1e-6
+    for key in ("deflection_mid_m", "deflection_rear_m", "valve_mdot_kgs", "valve_deflection_m"):
+        assert np.max(np.abs(r[key][before])) < 1e-12
+    F_s0 = (p0 - GAS.p_atm) * area(TRACTOR_AIRSPRING.coeffs(), TRACTOR_AIRSPRING.design_height)
+    assert r.meta["static_spring_force_n"] == pytest.approx(F_s0, rel=1e-12)
+    np.testing.assert_allclose(r["tire_force_mid_n"][before], F_s0 + r.meta["m_u_kg"] * G0, rtol=1e-12)
     on_mid = (t >= 0.5) & (t <= 0.56)
     assert np.max(pm[on_mid]) > p0 + 10 * PSI                # the middle airspring is compressed
     assert np.max(r["deflection_mid_m"][on_mid]) > 1.0 * IN
@@ -134,8 +174,19 @@ def test_half_suspension_bump_raises_middle_then_rear_pressure():
     assert np.max(r["valve_mdot_kgs"][between]) > 0.0         # the valve fills past its dead band
     on_rear = (t >= 0.82) & (t <= 0.88)
     assert np.max(pr[on_rear]) > p0 + 10 * PSI
-    # both springs end balanced with each other (interconnected through the valve's port A)
+    # both springs end balanced with each other (interconnected through the valve's port A) ...
     assert abs(pm[-1] - pr[-1]) < 0.05 * PSI
+    # ... and at rest: the valve back inside its dead band and closed, each axle's tire carrying spring + axle
+    assert abs(r["valve_deflection_m"][-1]) < 0.5 * HADLEY_500.dead_band
+    assert np.all(r["valve_mdot_kgs"][t > 2.5] == 0.0)
+    for key in ("mid", "rear"):
+        assert r[f"tire_force_{key}_n"][-1] == pytest.approx(r[f"force_{key}_n"][-1] + r.meta["m_u_kg"] * G0,
+                                                             abs=5.0)
+
+
+def test_half_suspension_run_must_cover_both_bumps():
+    with pytest.raises(ValueError, match=r"t_end = 0.4 s is out of range: valid range is \[0.88, 10000\] s"):
+        B.half_suspension(t_end=0.4)
 
 
 def test_raise_lower_moves_body_and_ends_at_other_pressure():
@@ -151,8 +202,24 @@ def test_raise_lower_moves_body_and_ends_at_other_pressure():
     for run in ("raise", "lower"):
         h_end = r[f"{run}_height_m"][-1]
         F = 4 * (r[f"{run}_pressure_pa"][-1] - GAS.p_atm) * area(c, h_end)
-        assert F == pytest.approx(r.meta["sprung_mass_kg"] * 9.80665, rel=0.01)   # body at rest again
+        assert F == pytest.approx(r.meta["sprung_mass_kg"] * G0, rel=1e-3)   # body at rest again
     assert r["raise_pressure_pa"][-1] > p0 > r["lower_pressure_pa"][-1]
+    # the valve stays shut while the lever is inside the dead band (the spool lags the lever on the way out)
+    t = r["time_s"]
+    for run in ("raise", "lower"):
+        early = (t < r.meta["t_peak_s"]) & (np.abs(r[f"{run}_lever_m"]) <= 0.5 * HADLEY_500.dead_band)
+        assert early.sum() > 100
+        assert np.all(r[f"{run}_valve_mdot_kgs"][early] == 0.0)
+        assert np.max(np.abs(r[f"{run}_heave_m"][early])) < 1e-12
+
+
+def test_raise_lower_lever_inside_dead_band_leaves_body_at_rest():
+    """No effective input (lever within +-dead band/2 = 0.0715 in): the static state must hold, no drift."""
+    r = B.raise_lower(amp_in=0.05, t_peak=0.5, t_cmd_end=1.0, t_end=1.5)
+    for run in ("raise", "lower"):
+        assert np.all(r[f"{run}_valve_mdot_kgs"] == 0.0)
+        assert np.max(np.abs(r[f"{run}_heave_m"])) < 1e-12
+        assert np.ptp(r[f"{run}_pressure_pa"]) < 1e-6
 
 
 # ------------------------------------------------------------------------------------------------ CLI
@@ -202,10 +269,18 @@ def test_cli_bad_values_exit_2_with_one_line(tmp_path, capsys, args, option):
     assert not (tmp_path / "airspring.csv").exists()
 
 
-def test_cli_freq_zero_exit_code(tmp_path):
-    with pytest.raises(SystemExit) as e:
-        main(["bench", "airspring", "--freq", "0", "--out", str(tmp_path)])
-    assert e.value.code == 2
+def test_cli_airspring_defaults_are_the_bench_defaults():
+    sig = inspect.signature(B.airspring).parameters
+    assert AIRSPRING_DEFAULTS == {k: sig[k].default for k in AIRSPRING_DEFAULTS}
+
+
+def test_cli_valve_writes_csv_json_png(tmp_path):
+    assert main(["bench", "valve", "--out", str(tmp_path)]) == 0
+    head = (tmp_path / "valve.csv").read_text().splitlines()[0].split(",")
+    assert head[0] == "deflection_m" and "mdot_hadley_500_65psig_kgs" in head
+    meta = json.loads((tmp_path / "valve.json").read_text())
+    assert meta["gas"]["p_atm"] == GAS.p_atm
+    assert (tmp_path / "valve.png").stat().st_size > 10000
 
 
 def test_cli_override_on_other_bench_is_rejected(tmp_path):

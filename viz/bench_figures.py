@@ -1,6 +1,6 @@
 """PNG figures of the pneumatic benches (pneumatics/benches.py), one function per bench, matplotlib Agg.
 
-User-facing units: pressures in psig (gauge, relative to p_atm = 101300 Pa) or psia where stated, heights,
+User-facing units: pressures in psig (gauge, relative to the bench gas's p_atm, meta['gas']), heights,
 deflections and displacements in inches, forces in lbf, volumes in in^3, temperatures in K, mass flows in g/s,
 time in s. Each function takes the bench result(s) and an output path and returns the path.
 """
@@ -8,9 +8,10 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from pneumatics.units import IN, IN3, LBF, PSI
+from pneumatics.benches import MM, PIPE_STEP_D, PIPE_STEP_L
+from pneumatics.units import G, IN, IN3, LBF, PSI
 
-P_ATM = 101300.0
+LOOP_OFFSETS_LBF = {"f0.1": 200.0, "f1": -200.0}   # display shifts of the 0.1 / 1 Hz loops, seed Figure 4-11
 
 
 def _figure(rows, cols, size):
@@ -20,8 +21,9 @@ def _figure(rows, cols, size):
     return fig, axes
 
 
-def _psig(p_abs, p_atm=P_ATM):
-    return (np.asarray(p_abs) - p_atm) / PSI
+def _psig(p_abs, res):
+    """Gauge pressure (psi) of absolute pressures (Pa) of bench result `res` (relative to its gas's p_atm)."""
+    return (np.asarray(p_abs) - res.meta["gas"]["p_atm"]) / PSI
 
 
 def _save(fig, path):
@@ -59,7 +61,7 @@ def airspring_figure(res, path, loops=None):
     fig, ax = _figure(2, 3, (15, 8))
     t = res["time_s"]
     lbl = f"{m['freq_hz']:g} Hz, {m['amp_m'] / IN:g} in, kS = {m['kS_w_per_k']:g} W/K"
-    _plot(ax[0, 0], t, _psig(res["pressure_pa"], m["gas"]["p_atm"]), label=lbl)
+    _plot(ax[0, 0], t, _psig(res["pressure_pa"], res), label=lbl)
     _style(ax[0, 0], "time (s)", "pressure (psig)", "(a) airspring pressure")
     _plot(ax[0, 1], t, res["temperature_k"], color="tab:red", label=lbl)
     ax[0, 1].axhline(m["gas"]["T_ext"], color="k", lw=0.8, ls="--", label="T_ext")
@@ -72,9 +74,8 @@ def airspring_figure(res, path, loops=None):
     _style(ax[1, 1], "time (s)", "height (in)", "(e) height input")
     a = ax[1, 2]
     if loops is not None:
-        offsets = {"f0.1": 200.0, "f1": -200.0}
         for key in [k[:-len("_force_n")] for k in loops if k.endswith("_force_n")]:
-            off = offsets.get(key, 0.0)
+            off = LOOP_OFFSETS_LBF.get(key, 0.0)
             tag = f"{key[1:]} Hz" + (f" ({off:+.0f} lbf shift)" if off else "")
             _plot(a, loops[f"{key}_displacement_m"] / IN, loops[f"{key}_force_n"] / LBF + off, label=tag)
         lm = loops.meta
@@ -84,7 +85,7 @@ def airspring_figure(res, path, loops=None):
         _plot(a, (res["height_m"] - m["h0_m"]) / IN, res["force_n"] / LBF, label=lbl)
         _style(a, "displacement h - h0 (in)", "force (lbf)", "(f) force vs displacement")
     fig.suptitle(f"Airspring bench (seed Fig. 4-10): h0 = {m['h0_m'] / IN:g} in, "
-                 f"p0 = {_psig(m['p0_abs_pa'], m['gas']['p_atm']):g} psig")
+                 f"p0 = {_psig(m['p0_abs_pa'], res):g} psig")
     return _save(fig, path)
 
 
@@ -95,7 +96,7 @@ def valve_figure(res, path):
     titles = {"hadley_500": "(a) Hadley 500 (balanced)", "barksdale_52321": "(b) Barksdale 52321 (OE)"}
     for a, vname in zip(ax[0], res.meta["valves"]):
         for pg in res.meta["pressures_psig"]:
-            _plot(a, x, res[f"mdot_{vname}_{pg:g}psig_kgs"] * 1e3, label=f"port A at {pg:g} psig")
+            _plot(a, x, res[f"mdot_{vname}_{pg:g}psig_kgs"] / G, label=f"port A at {pg:g} psig")
         db = res.meta["dead_band_m"][vname] / IN
         a.axvspan(-db / 2, db / 2, color="k", alpha=0.12, label=f"dead band {db:.3f} in")
         _style(a, "sensed deflection (in; + = compression, fill side)", "mass flow out of port A (g/s)",
@@ -111,21 +112,21 @@ def pipe_figure(step, sine, attenuation, path):
     fig, ax = _figure(2, 4, (20, 9))
     t = step["time_s"]
     cases = step.meta["cases"]
-    for a, sel, title in ((ax[0, 0], lambda c: c["L_m"] == 2.0, "(a) diameters at L = 2 m"),
-                          (ax[0, 1], lambda c: c["D_m"] == 0.006, "(b) lengths at D = 6 mm")):
-        _plot(a, t, _psig(step["source_pa"]), "k--", lw=1, label="source step")
+    for a, sel, title in ((ax[0, 0], lambda c: c["L_m"] == PIPE_STEP_L, f"(a) diameters at L = {PIPE_STEP_L:g} m"),
+                          (ax[0, 1], lambda c: c["D_m"] == PIPE_STEP_D, f"(b) lengths at D = {PIPE_STEP_D / MM:g} mm")):
+        _plot(a, t, _psig(step["source_pa"], step), "k--", lw=1, label="source step")
         for c in cases:
             if sel(c):
-                _plot(a, t, _psig(step[c["column"]]), label=f"D = {c['D_m'] * 1e3:g} mm, L = {c['L_m']:g} m")
+                _plot(a, t, _psig(step[c["column"]], step), label=f"D = {c['D_m'] / MM:g} mm, L = {c['L_m']:g} m")
         _style(a, "time (s)", "tank pressure (psig)", "Fig. 4-20 " + title)
     ts = sine["time_s"]
     m = sine.meta
-    _plot(ax[0, 2], ts, _psig(sine["inlet_pa"]), label="port 1 (inlet)")
+    _plot(ax[0, 2], ts, _psig(sine["inlet_pa"], sine), label="port 1 (inlet)")
     _style(ax[0, 2], "time (s)", "pressure (psig)", "Fig. 4-22 (a) pressure at port 1")
-    _plot(ax[0, 3], ts, _psig(sine["outlet_pa"]), color="tab:orange", label="port 2 (tank)")
+    _plot(ax[0, 3], ts, _psig(sine["outlet_pa"], sine), color="tab:orange", label="port 2 (tank)")
     _style(ax[0, 3], "time (s)", "pressure (psig)", "Fig. 4-22 (b) pressure at port 2")
-    _plot(ax[1, 0], ts, sine["inflow_kgs"] * 1e3, "k--", lw=1, label="inflow at port 1")
-    _plot(ax[1, 0], ts, sine["outlet_mdot_kgs"] * 1e3, color="tab:green", label="outflow at port 2")
+    _plot(ax[1, 0], ts, sine["inflow_kgs"] / G, "k--", lw=1, label="inflow at port 1")
+    _plot(ax[1, 0], ts, sine["outlet_mdot_kgs"] / G, color="tab:green", label="outflow at port 2")
     _style(ax[1, 0], "time (s)", "mass flow (g/s)", "Fig. 4-22 (c) mass flow at port 2")
     _plot(ax[1, 1], ts, sine["outlet_temperature_k"], color="tab:red", label="gas crossing port 2")
     _plot(ax[1, 1], ts, sine["tank_temperature_k"], color="tab:purple", lw=0.8, ls=":", label="tank")
@@ -137,7 +138,7 @@ def pipe_figure(step, sine, attenuation, path):
             _plot(a, L, attenuation[k], "o-", label=f"{k[len('ratio_'):-2]} Hz")
     _plot(a, L, attenuation["quasi_static_ratio"], "k:", label="V_tank/(V_tank+V_pipe)")
     _style(a, "pipe length (m)", "outlet/inlet flow amplitude (-)",
-           f"Fig. 4-23 attenuation, D = {attenuation.meta['D_m'] * 1e3:g} mm")
+           f"Fig. 4-23 attenuation, D = {attenuation.meta['D_m'] / MM:g} mm")
     b = ax[1, 3]
     b.axis("off")
     lines = [f"step: {step.meta['p_step_psig']:g} psig at t = {step.meta['t_step_s']:g} s (assumed), 6-gal tank",
@@ -148,8 +149,8 @@ def pipe_figure(step, sine, attenuation, path):
     for c in cases:
         nm = c["column"][len("tank_pa_"):]
         lines.append(f"  {nm}: {secs(step.meta['t50_s'][nm])} / {secs(step.meta['t90_s'][nm])}")
-    lines += ["", f"sine: {m['amp_kgs'] * 1e3:.2f} g/s at {m['freq_hz']:g} Hz, "
-              f"{m['D_m'] * 1e3:g} mm x {m['L_m']:g} m, p0 = {_psig(m['p0_abs_pa']):.1f} psig",
+    lines += ["", f"sine: {m['amp_kgs'] / G:.2f} g/s at {m['freq_hz']:g} Hz, "
+              f"{m['D_m'] / MM:g} mm x {m['L_m']:g} m, p0 = {_psig(m['p0_abs_pa'], sine):.1f} psig",
               f"  outlet/inlet amplitude {m['outlet_amplitude_ratio']:.4f}"]
     b.text(0.0, 1.0, "\n".join(lines), va="top", family="monospace", fontsize=9, transform=b.transAxes)
     fig.suptitle("Pipe benches (seed §4.4)")
@@ -164,10 +165,10 @@ def half_suspension_figure(res, path):
         _plot(a, t, res[f"road_{key}_m"] / IN, "k--", lw=1, label="road bump")
         _plot(a, t, res[f"deflection_{key}_m"] / IN, label="suspension deflection (compression +)")
         _style(a, "time (s)", "displacement (in)", "Fig. 4-25 " + title)
-    _plot(ax[1, 0], t, _psig(res["pressure_mid_pa"]), label="middle airspring")
-    _plot(ax[1, 0], t, _psig(res["pressure_rear_pa"]), label="rear airspring")
+    _plot(ax[1, 0], t, _psig(res["pressure_mid_pa"], res), label="middle airspring")
+    _plot(ax[1, 0], t, _psig(res["pressure_rear_pa"], res), label="rear airspring")
     _style(ax[1, 0], "time (s)", "pressure (psig)", "Fig. 4-26 airspring pressures")
-    _plot(ax[1, 1], t, res["valve_mdot_kgs"] * 1e3, color="tab:green", label="fill - exhaust (into springs)")
+    _plot(ax[1, 1], t, res["valve_mdot_kgs"] / G, color="tab:green", label="fill - exhaust (into springs)")
     _style(ax[1, 1], "time (s)", "mass flow (g/s)", "Fig. 4-27 leveling-valve mass flow")
     fig.suptitle("Half balanced tractor tandem, body fixed: 3-in bump (seed §4.5)")
     return _save(fig, path)
@@ -179,8 +180,8 @@ def raise_lower_figure(res, path):
     t = res["time_s"]
     for j, run in enumerate(("raise", "lower")):
         _plot(ax[0, j], t, res[f"{run}_lever_m"] / IN, color="k", label="lever command (valve input)")
-        _style(ax[0, j], "time (s)", "lever deflection (in)", f"{'Fig. 4-33 raising' if j == 0 else 'Fig. 4-34 lowering'}")
-        _plot(ax[1, j], t, _psig(res[f"{run}_pressure_pa"]), label="airspring pressure (all four)")
+        _style(ax[0, j], "time (s)", "lever deflection (in)", "Fig. 4-33 raising" if j == 0 else "Fig. 4-34 lowering")
+        _plot(ax[1, j], t, _psig(res[f"{run}_pressure_pa"], res), label="airspring pressure (all four)")
         _style(ax[1, j], "time (s)", "pressure (psig)")
         _plot(ax[2, j], t, res[f"{run}_height_m"] / IN, label="airspring height (axles fixed: 11 in + body heave)")
         _style(ax[2, j], "time (s)", "airspring height (in)")
