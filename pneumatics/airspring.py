@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 import numba as nb
 import numpy as np
 
+from .jit import kernel
 from .units import IN, IN2, IN3
 from .validate import require_finite, require_nonnegative, require_positive
 
@@ -94,7 +95,7 @@ class AirspringType:
         return h
 
 
-@nb.njit(cache=True)
+@kernel
 def _horner(c, o, x):
     y = 0.0
     for k in range(NCOEF):
@@ -102,7 +103,7 @@ def _horner(c, o, x):
     return y
 
 
-@nb.njit(cache=True)
+@kernel
 def _horner_d(c, o, x):
     y = 0.0
     for k in range(NCOEF - 1):
@@ -112,19 +113,19 @@ def _horner_d(c, o, x):
 
 # Flat forms: c[o:o + 2 NCOEF] holds the area row then the volume row of AirspringType.coeffs() (the solver's
 # parameter array); the 2-D forms below take coeffs() itself.
-@nb.njit(cache=True)
+@kernel
 def area_flat(c, o, h):
     """Effective area A_e(h), m^2 (h in m)."""
     return IN2 * _horner(c, o, h / IN)
 
 
-@nb.njit(cache=True)
+@kernel
 def volume_flat(c, o, h):
     """Volume V(h), m^3."""
     return IN3 * _horner(c, o + NCOEF, h / IN)
 
 
-@nb.njit(cache=True)
+@kernel
 def dvolume_dh_flat(c, o, h):
     """dV/dh, m^2."""
     return IN2 * _horner_d(c, o + NCOEF, h / IN)
@@ -148,7 +149,7 @@ def dvolume_dh(coeffs, h):
     return dvolume_dh_flat(coeffs.ravel(), 0, h)
 
 
-@nb.njit(cache=True)
+@kernel
 def end_stop_force(h, hdot, bump, rebound, k, c):
     """End-stop force (N): pushes apart below `bump`, pulls together above `rebound`, never sticks."""
     if h < bump:

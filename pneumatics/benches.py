@@ -27,8 +27,20 @@ import numpy as np
 
 from .airspring import TRACTOR_AIRSPRING, area
 from .gas import Gas
-from .layout import (BORE, PIPE_GEOMETRY, TANK_GAUGE, Airspring, Boundary, Chamber, CheckValve, Layout,
-                     LevelingValve, MassSource, Pipe, spring_name)
+from .layout import (
+    BORE,
+    PIPE_GEOMETRY,
+    TANK_GAUGE,
+    Airspring,
+    Boundary,
+    Chamber,
+    CheckValve,
+    Layout,
+    LevelingValve,
+    MassSource,
+    Pipe,
+    spring_name,
+)
 from .leveling_valve import BARKSDALE_52321, HADLEY_500, table_lookup
 from .network import Network
 from .orifice import CQ_PERRY, orifice_mdot, regularization_level

@@ -8,14 +8,14 @@ p_a - p_b <= p_crack the flow is exactly zero: no reverse flow ever passes.
 Defaults: A = 100 mm^2 (0.155 in^2, seed Table C-2), p_crack = 0 (seed §3.2.2), dp_open = 100 Pa (assumed: 0.015 psi,
 well inside the orifice law's linear zone (~900 Pa at tank pressure), so the open valve follows eq. 26-28).
 """
-import numba as nb
+from .jit import kernel
 
 CHECK_AREA = 100e-6     # m^2, seed Table C-2
 CHECK_CRACK = 0.0       # Pa, seed §3.2.2
 CHECK_OPENING = 100.0   # Pa, assumed (see docstring)
 
 
-@nb.njit(cache=True)
+@kernel
 def opening_fraction(dp_forward, p_crack, dp_open):
     """Fraction of the check valve's area that is open at forward pressure difference dp_forward = p_a - p_b."""
     z = (dp_forward - p_crack) / dp_open

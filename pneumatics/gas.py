@@ -9,8 +9,7 @@ S = 110.4 K (White, Viscous Fluid Flow, Table 1-2); valid ~170-1900 K, far wider
 import math
 from dataclasses import dataclass
 
-import numba as nb
-
+from .jit import kernel
 from .units import PSI
 from .validate import require_positive, require_range
 
@@ -46,7 +45,7 @@ class Gas:
         return self.p_atm + value_psig * PSI
 
 
-@nb.njit(cache=True, inline="always")
+@kernel(inline="always")
 def viscosity(T):
     """Dynamic viscosity of air, Pa s (Sutherland)."""
     x = T / SUTHERLAND_T_REF

@@ -25,7 +25,12 @@ from .check_valve import CHECK_AREA, CHECK_CRACK, CHECK_OPENING
 from .leveling_valve import BARKSDALE_52321, HADLEY_500, ValveType
 from .orifice import CQ_CONSTANT, CQ_PERRY, ISO6358
 from .units import IN, IN2, PSI
-from .validate import require_choice, require_nonnegative, require_positive, require_range
+from .validate import (
+    require_choice,
+    require_nonnegative,
+    require_positive,
+    require_range,
+)
 
 ROUGHNESS = 3e-6                 # m, nylon tube, seed §4.4.1 / Table C-2
 BORE = {"oe": 0.006, "balanced": 0.01016}   # m, seed Table B-2 / C-2

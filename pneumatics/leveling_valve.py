@@ -22,9 +22,9 @@ from dataclasses import dataclass, field
 import numba as nb
 import numpy as np
 
+from .jit import kernel
 from .units import IN, MM2
 from .validate import require_positive, require_range
-
 
 
 @dataclass(frozen=True)
@@ -115,7 +115,7 @@ BARKSDALE_52321 = ValveType(
 VALVE_TYPES = {t.name: t for t in (HADLEY_500, BARKSDALE_52321)}
 
 
-@nb.njit(cache=True)
+@kernel
 def table_lookup_flat(t, o, n, row, y):
     """Linear interpolation of row `row` of the (3, n) table stored row-major at t[o:o + 3n], at x = y (row 0),
     held constant beyond the ends."""

@@ -14,7 +14,15 @@ import numpy as np
 
 from . import solver as S
 from .gas import Gas
-from .layout import ORIFICE_LAWS, CheckValve, Layout, LevelingValve, MassSource, Orifice, Pipe
+from .layout import (
+    ORIFICE_LAWS,
+    CheckValve,
+    Layout,
+    LevelingValve,
+    MassSource,
+    Orifice,
+    Pipe,
+)
 from .orifice import CQ_PERRY, regularization_level
 from .pipe import transition_coefficients
 from .validate import require_positive

@@ -24,7 +24,7 @@ Validity: steady, one-dimensional, perfect gas; 0 < p; any r in (0, 1].
 """
 import math
 
-import numba as nb
+from .jit import kernel
 
 CQ_CONSTANT = 0   # eq. 26-27, constant Cq
 CQ_PERRY = 1      # eq. 26-28
@@ -35,13 +35,13 @@ ISO_T0 = 293.15    # K, ISO 6358-1 reference temperature
 R_LAMINAR = 0.999  # default start of the regularised zone (pressure ratio)
 
 
-@nb.njit(cache=True)
+@kernel
 def perry_cq(r):
     """Perry's flow coefficient of a sharp-edged orifice, seed eq. 28 (r = p_down/p_up in [0, 1])."""
     return ((((-1.6827 * r + 4.6) * r - 3.9) * r + 0.8415) * r - 0.1) * r + 0.8414
 
 
-@nb.njit(cache=True)
+@kernel
 def regularized_sqrt(x, x_reg):
     """sqrt(x) for x >= x_reg; below, sqrt(x_reg)*(1.5 s - 0.5 s^2) with s = x/x_reg: C1, monotone, linear at 0."""
     if x >= x_reg:
@@ -50,7 +50,7 @@ def regularized_sqrt(x, x_reg):
     return math.sqrt(x_reg) * s * (1.5 - 0.5 * s)
 
 
-@nb.njit(cache=True)
+@kernel
 def g_ratio(r, gamma):
     """g(r) = r^(2/gamma) - r^((gamma+1)/gamma), held at g(r_c) below the critical ratio (choked)."""
     rc = (2.0 / (gamma + 1.0)) ** (gamma / (gamma - 1.0))
@@ -60,7 +60,7 @@ def g_ratio(r, gamma):
     return x * x - r * x
 
 
-@nb.njit(cache=True)
+@kernel
 def orifice_magnitude(mode, area, coef, p_up, T_up, p_dn, gamma, R, reg):
     """Flow magnitude (kg/s) from the upstream to the downstream side, p_up >= p_dn > 0.
 
@@ -85,7 +85,7 @@ def orifice_magnitude(mode, area, coef, p_up, T_up, p_dn, gamma, R, reg):
     return area * cq * p_up * k * regularized_sqrt(g_ratio(r, gamma), reg)
 
 
-@nb.njit(cache=True)
+@kernel
 def orifice_mdot(mode, area, coef, pa, Ta, pb, Tb, gamma, R, reg):
     """Signed mass flow a -> b (kg/s); the upstream side is the one with the larger pressure (odd in pa - pb)."""
     if pa >= pb:

@@ -21,8 +21,9 @@ more segments for long, heavily loaded pipes); eps/D < 0.05.
 """
 import math
 
-import numba as nb
 import numpy as np
+
+from .jit import kernel
 
 RE_LAMINAR_END = 2000.0
 RE_TURBULENT_START = 4000.0
@@ -55,7 +56,7 @@ def transition_coefficients(rel_rough):
     return np.array([x1, y1, 1.0, x2, y2, s2])
 
 
-@nb.njit(cache=True)
+@kernel
 def reynolds_lam2(lam2, rel_rough, x1, y1, s1, x2, y2, s2):
     """Re as a function of lambda2 = ff Re^2: laminar, Hermite transition, Colebrook; (x1, y1, s1, x2, y2, s2)
     from transition_coefficients. Scalar arguments only: this is the hot path."""
@@ -75,7 +76,7 @@ def reynolds_lam2(lam2, rel_rough, x1, y1, s1, x2, y2, s2):
     return math.exp(y)
 
 
-@nb.njit(cache=True)
+@kernel
 def pipe_flow(D, L, rel_rough, x1, y1, s1, x2, y2, s2, pa, Ta, pb, Tb, R, mu):
     """Signed mass flow a -> b (kg/s) through a pipe segment of bore D and length L (m); mu in Pa s."""
     dp = pa - pb
@@ -87,13 +88,13 @@ def pipe_flow(D, L, rel_rough, x1, y1, s1, x2, y2, s2, pa, Ta, pb, Tb, R, mu):
     return m if dp > 0.0 else -m
 
 
-@nb.njit(cache=True)
+@kernel
 def reynolds_from_lambda2(lam2, rel_rough, tc):
     """reynolds_lam2 with the transition coefficients as one array tc = transition_coefficients(eps/D)."""
     return reynolds_lam2(lam2, rel_rough, tc[0], tc[1], tc[2], tc[3], tc[4], tc[5])
 
 
-@nb.njit(cache=True)
+@kernel
 def pipe_mdot(D, L, rel_rough, tc, pa, Ta, pb, Tb, R, mu):
     """pipe_flow with the transition coefficients as one array tc = transition_coefficients(eps/D)."""
     return pipe_flow(D, L, rel_rough, tc[0], tc[1], tc[2], tc[3], tc[4], tc[5], pa, Ta, pb, Tb, R, mu)

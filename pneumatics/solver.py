@@ -31,12 +31,12 @@ pointers.
 """
 import math
 
-import numba as nb
 import numpy as np
 
 from .airspring import NCOEF, area_flat, dvolume_dh_flat, end_stop_force, volume_flat
 from .check_valve import opening_fraction
 from .gas import viscosity
+from .jit import kernel
 from .leveling_valve import table_lookup_flat
 from .orifice import orifice_mdot
 from .pipe import pipe_flow
@@ -126,7 +126,7 @@ def views(ip, fp, st, wk):
 
 
 # ----------------------------------------------------------------------------------------------- branch physics
-@nb.njit(cache=True)
+@kernel
 def branch_flow(kind, mode, aeff, coef, reg, D, L, rr, x1, y1, s1, x2, y2, s2, crack, opn, src, pa, Ta, pb, Tb,
                 R, gamma):
     """Mass flow a -> b (kg/s) of a branch of the given kind and parameters at end states (pa, Ta), (pb, Tb).
@@ -143,7 +143,7 @@ def branch_flow(kind, mode, aeff, coef, reg, D, L, rr, x1, y1, s1, x2, y2, s2, c
     return orifice_mdot(mode, a, coef, pa, Ta, pb, Tb, gamma, R, reg)
 
 
-@nb.njit(cache=True, inline="always")
+@kernel(inline="always")
 def branch_mdot(ip, fp, st, wk, k, pa, Ta, pb, Tb):
     """branch_flow of branch k with its parameters from the flat arrays (inlined where used)."""
     og = ip[2 * K_GAS]
@@ -157,7 +157,7 @@ def branch_mdot(ip, fp, st, wk, k, pa, Ta, pb, Tb):
                        pa, Ta, pb, Tb, fp[og + G_R], fp[og + G_GAMMA])
 
 
-@nb.njit(cache=True)
+@kernel
 def update_areas(ip, fp, st, wk):
     """Effective areas of all branches at the current spool positions; returns True if a valve event occurred."""
     event = False
@@ -188,7 +188,7 @@ def update_areas(ip, fp, st, wk):
 
 
 # ------------------------------------------------------------------------------------------------ node geometry
-@nb.njit(cache=True)
+@kernel
 def update_geometry(ip, fp, st, wk, heights, rates):
     """Node volumes and dV/dt from the airspring heights; returns False if a height is outside an unheld range."""
     nn = ip[ip[2 * K_SIZES] + S_NODES]
@@ -222,7 +222,7 @@ def update_geometry(ip, fp, st, wk, heights, rates):
     return True
 
 
-@nb.njit(cache=True)
+@kernel
 def spring_forces(ip, fp, st, wk, heights, rates, forces):
     """Airspring forces (N), eq. 16: (p - p_atm) A_e(h) + end-stop force, from the current node states."""
     og = ip[2 * K_GAS]
@@ -239,7 +239,7 @@ def spring_forces(ip, fp, st, wk, heights, rates, forces):
 
 
 # ---------------------------------------------------------------------------------------------- dense algebra
-@nb.njit(cache=True)
+@kernel
 def lu_factor(a, o, piv, po, n):
     """In-place LU with partial pivoting of the n x n row-major matrix at a[o:]; row swaps stored in piv[po:]."""
     for k in range(n):
@@ -268,7 +268,7 @@ def lu_factor(a, o, piv, po, n):
     return True
 
 
-@nb.njit(cache=True)
+@kernel
 def lu_solve(a, o, piv, po, n, b, bo):
     """Solve with the factors from lu_factor; b[bo:bo + n] is overwritten with the solution."""
     for k in range(n):
@@ -290,7 +290,7 @@ def lu_solve(a, o, piv, po, n, b, bo):
 
 
 # ------------------------------------------------------------------------------------- component equations
-@nb.njit(cache=True)
+@kernel
 def component_rhs(ip, fp, st, wk, c, xo, fo):
     """wk[fo:] = dx/dt of component c at x = wk[xo:], x = (m_0, U_0, m_1, U_1, ...) over its nodes; node p, T are
     left in wk. False if x is non-physical."""
@@ -358,14 +358,14 @@ def component_rhs(ip, fp, st, wk, c, xo, fo):
     return True
 
 
-@nb.njit(cache=True)
+@kernel
 def _end_state(ip, st, wk, n, nn):
     if n >= nn:
         return st[ip[2 * K_BND_P] + n - nn], st[ip[2 * K_BND_T] + n - nn]
     return wk[ip[2 * K_NODE_P] + n], wk[ip[2 * K_NODE_T] + n]
 
 
-@nb.njit(cache=True)
+@kernel
 def _build_jacobian(ip, fp, st, wk, c, xo, bh, jo, anticipate):
     """st[jo:] = I - bh df/dx for component c at x = wk[xo:], scaled by xref (rows / xref_i, columns * xref_j).
 
@@ -461,7 +461,7 @@ def _build_jacobian(ip, fp, st, wk, c, xo, bh, jo, anticipate):
     return anticipated
 
 
-@nb.njit(cache=True)
+@kernel
 def _residual(ip, fp, st, wk, c, nu, bh):
     """wk.r = (x - cvec - bh f(x)) / xref for component c at x = wk.x; returns its 2-norm (inf if non-physical)."""
     o_x = ip[2 * K_X]
@@ -479,7 +479,7 @@ def _residual(ip, fp, st, wk, c, nu, bh):
     return math.sqrt(nrm) if nrm < np.inf else np.inf
 
 
-@nb.njit(cache=True)
+@kernel
 def _refactor(ip, fp, st, wk, c, nu, bh, anticipate):
     """Build and factor the scaled Jacobian at the current iterate. Its scale (wk.xref, the state magnitudes) is
     stored with it (st.jref) and used for as long as the factors are: rescaling a kept Jacobian by newer
@@ -501,7 +501,7 @@ def _refactor(ip, fp, st, wk, c, nu, bh, anticipate):
     return ok
 
 
-@nb.njit(cache=True)
+@kernel
 def _solve_component(ip, fp, st, wk, c, bh, bh_over_b):
     """One implicit step of component c over h = bh_over_b (wk.cvec holds the BDF history term, bh the scaled
     step); True on convergence.
@@ -615,7 +615,7 @@ def _solve_component(ip, fp, st, wk, c, bh, bh_over_b):
     return False
 
 
-@nb.njit(cache=True)
+@kernel
 def _advance_spools(ip, fp, st, a1, a2, bh, xin, xo):
     """Spool second-order lag (eq. 47) by the same BDF formula (exact 2x2 solve of the linear system);
     inputs xin[xo + j]."""
@@ -637,7 +637,7 @@ def _advance_spools(ip, fp, st, a1, a2, bh, xin, xo):
         st[sp + 1] = vel
 
 
-@nb.njit(cache=True)
+@kernel
 def _substep(ip, fp, st, wk, h, force_restart):
     """Advance all components by h with the inputs in wk.sub_h, wk.sub_hd, wk.sub_x. Returns a status code."""
     ocl = ip[2 * K_CLOCK]
@@ -720,7 +720,7 @@ def _substep(ip, fp, st, wk, h, force_restart):
     return OK
 
 
-@nb.njit(cache=True)
+@kernel
 def _backup(ip, st, wk, restore):
     """Copy (restore=False) or restore the step-start values of everything a substep changes (BACKUP_FIELDS)."""
     bo = ip[2 * K_BACKUP]
@@ -735,7 +735,7 @@ def _backup(ip, st, wk, restore):
         bo += ip[2 * k + 1]
 
 
-@nb.njit(cache=True)
+@kernel
 def network_step(ip, fp, st, wk, dt, heights, rates, deflections, forces):
     """Advance the whole network by dt (s). Inputs at the end of the step: airspring heights (m) and height rates
     (m/s), indexed by airspring; valve sensed deflections (m, + = compression), indexed by valve. Writes airspring
@@ -793,7 +793,7 @@ def network_step(ip, fp, st, wk, dt, heights, rates, deflections, forces):
     return OK
 
 
-@nb.njit(cache=True)
+@kernel
 def network_rhs(ip, fp, st, wk, heights, rates, y, dydt):
     """Time derivative of the full state y = (m, U interleaved per node, then spool y, v per valve) at the given
     inputs: the same equations network_step integrates, for reference solvers. Spool inputs are read from st.x_in
