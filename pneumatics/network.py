@@ -234,6 +234,13 @@ class Network:
             raise ValueError(f"{name} = {a.tolist()} contains non-finite values")
         return a
 
+    @staticmethod
+    def _sized(name, values, n):
+        a = np.ascontiguousarray(values, np.float64).ravel()
+        if a.size != n:
+            raise ValueError(f"{name} has {a.size} values; the network has {n}")
+        return a
+
     def initialize(self, heights, spring_pressures, deflections=0.0, T=None):
         """Set a rest state: airsprings at `heights` (m) and absolute `spring_pressures` (Pa); every other node at
         the pressure of the airsprings it is piped to (mean), else of the tank behind its check valve, else
@@ -310,9 +317,9 @@ class Network:
             raise RuntimeError("Network.initialize() must be called before step()")
         require_positive("dt", dt, "s")
         ns, nv = len(self.spring_names), len(self.valve_names)
-        h = np.ascontiguousarray(heights, np.float64).reshape(ns)
-        r = np.ascontiguousarray(rates, np.float64).reshape(ns)
-        x = np.ascontiguousarray(deflections if nv else np.zeros(0), np.float64).reshape(nv)
+        # sizes are checked here; finiteness is the kernel's job (it reports a status, as it does for native callers)
+        h, r, x = (self._sized(nm, val, n) for nm, val, n in
+                   (("heights", heights, ns), ("rates", rates, ns), ("deflections", deflections, nv)))
         status = S.network_step(self.ip, self.fp, self.st, self.wk, float(dt), h, r, x, self.forces)
         if status != S.OK:
             raise PneumaticStepError(status)
