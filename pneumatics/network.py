@@ -37,7 +37,7 @@ class PneumaticStepError(RuntimeError):
 class Network:
     """A compiled pneumatic network with its state. `arrays` = (ip, fp, st, wk) for numba callers."""
 
-    def __init__(self, layout: Layout, gas: Gas = Gas(), newton_tol=1e-8):
+    def __init__(self, layout: Layout, gas: Gas = Gas(), newton_tol=3e-8):
         layout.validate()
         self.layout = layout
         self.gas = gas

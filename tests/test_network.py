@@ -378,3 +378,25 @@ def test_step_callable_from_nopython_matches_python():
         b.step(1e-3, h0 + 0.01 * np.sin(3.0 * t + s), 0.03 * np.cos(3.0 * t + s), np.full(4, 0.02 * np.sin(2.0 * t)))
     assert np.array_equal(a.forces, b.forces) and np.array_equal(a.st, b.st)
     assert np.ptp(a.forces) > 1e3
+
+
+def test_default_newton_tolerance_error_stays_negligible():
+    """Over 20 s of driven tractor + trailer with valves cycling, the default Newton tolerance changes airspring
+    pressures by < 0.1 Pa against a 1e-12 tolerance (the discretisation error at 1 ms is ~1 Pa)."""
+    out = []
+    for tol in (None, TIGHT):
+        lay = vehicle_layout("oe", "balanced")
+        net = Network(lay) if tol is None else Network(lay, newton_tol=tol)
+        h0 = np.array([11 * IN if n.startswith("tractor") else 8 * IN for n in net.spring_names])
+        side = np.array([1.0 if n.endswith("left") else -1.0 for n in net.spring_names])
+        net.initialize(h0, 101300.0 + 70 * PSI)
+        worst = []
+        for i in range(1, 20001):
+            t = i * 1e-3
+            net.step(1e-3, h0 + 0.5 * IN * side * np.sin(2 * np.pi * t), IN * np.pi * side * np.cos(2 * np.pi * t),
+                     np.full(len(net.valve_names), 0.6 * IN * np.sin(np.pi * t)))
+            if i % 100 == 0:
+                worst.append(net.spring_pressures.copy())
+        out.append(np.array(worst))
+    assert np.abs(out[0] - out[1]).max() < 0.1
+    assert np.ptp(out[1]) > 1e4
