@@ -1,0 +1,88 @@
+"""The native coupling on the airspring rig: MuJoCo stepping natively with the pneumatic network in the passive
+callback (vehicle/rig.py)."""
+import mujoco
+import numpy as np
+import pytest
+
+from pneumatics.units import IN
+from vehicle.rig import O_ADVANCES, O_FORCE, O_H, O_HD, AirspringRig
+
+
+@pytest.fixture
+def rig():
+    r = AirspringRig()
+    yield r
+    r.close()
+
+
+def test_static_equilibrium_holds(rig):
+    mujoco.mj_step(rig.model, rig.data, 2000)
+    assert rig.status == 0
+    assert abs(rig.data.qpos[0]) < 1e-9 and abs(rig.data.qvel[0]) < 1e-8
+    assert rig.out[O_ADVANCES] == 1999      # one advance per step (the first call, at t = 0, has nothing to advance)
+
+
+def test_callback_forces_equal_python_kernels(rig):
+    """Bounce the mass; the forces the callback applied equal those of the same network stepped from Python with
+    the heights and rates the callback saw, bit for bit."""
+    from pneumatics.airspring import TRACTOR_AIRSPRING
+    from pneumatics.layout import Airspring, Boundary, Layout
+    from pneumatics.network import Network
+    rig.data.qvel[0] = 0.3
+    p0 = rig.net.spring_pressures[0]
+    ref = Network(Layout("rig", airsprings=[Airspring("s", TRACTOR_AIRSPRING)], boundaries=[Boundary("atm", 101300.0)]))
+    ref.initialize([TRACTOR_AIRSPRING.design_height], p0)
+    forces, ref_forces = [], []
+    mujoco.mj_step(rig.model, rig.data, 1)        # t = 0: force at rest, no advance
+    t_prev = 0.0
+    for _ in range(1500):
+        t = rig.data.time                         # the callback runs at this time inside the next step
+        mujoco.mj_step(rig.model, rig.data, 1)
+        forces.append(rig.out[O_FORCE])
+        ref_forces.append(ref.step(t - t_prev, [rig.out[O_H]], [rig.out[O_HD]])[0])
+        t_prev = t
+    assert np.array_equal(forces, ref_forces)
+    assert np.ptp(forces) > 1e3                   # the mass really bounced on the spring
+    assert abs(rig.data.qpos[0]) < 2 * IN
+
+
+def test_extra_forward_calls_do_not_advance(rig):
+    rig.data.qvel[0] = 0.2
+    twin = AirspringRig()
+    twin.data.qvel[0] = 0.2
+    for _ in range(300):
+        mujoco.mj_step(rig.model, rig.data, 1)
+        mujoco.mj_step(twin.model, twin.data, 1)
+        mujoco.mj_forward(twin.model, twin.data)
+        mujoco.mj_forward(twin.model, twin.data)
+    # an mj_forward at a new time advances the network to it (the next step then does not): bring rig level
+    mujoco.mj_forward(rig.model, rig.data)
+    twin.close()
+    assert rig.out[O_ADVANCES] == twin.out[O_ADVANCES] == 300
+    assert np.array_equal(rig.data.qpos, twin.data.qpos) and np.array_equal(rig.net.st, twin.net.st)
+
+
+def test_checkpoint_restore_is_bit_identical(rig):
+    rig.data.qvel[0] = 0.25
+    mujoco.mj_step(rig.model, rig.data, 400)
+    saved = rig.save()
+    mujoco.mj_step(rig.model, rig.data, 600)
+    a = (rig.data.qpos.copy(), rig.data.qvel.copy(), rig.net.st.copy())
+    rig.restore(saved)
+    mujoco.mj_step(rig.model, rig.data, 600)
+    assert all(np.array_equal(x, y) for x, y in zip(a, (rig.data.qpos, rig.data.qvel, rig.net.st)))
+
+
+def test_collected_rig_leaves_no_stale_context():
+    from vehicle import native
+    r = AirspringRig()
+    address = r.data._address
+    del r
+    import gc
+    gc.collect()
+    assert not np.any(native.REGISTRY[:, 0] == address)
+    m = mujoco.MjModel.from_xml_string("<mujoco><worldbody><body><joint type='slide'/><geom size='.1'/></body>"
+                                       "</worldbody></mujoco>")
+    d = mujoco.MjData(m)
+    mujoco.mj_step(m, d, 10)          # the installed callback meets an unknown mjData and leaves it alone
+    assert np.all(d.qfrc_passive == 0.0)

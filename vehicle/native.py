@@ -1,0 +1,143 @@
+"""Native plumbing between MuJoCo and numba: raw mjData field access and a process-wide context registry.
+
+MuJoCo's callbacks (mjcb_passive, mjcb_control) are process-global C function pointers receiving raw
+(const mjModel*, mjData*). A numba @cfunc installed with mujoco.set_mjcb_passive(cf.ctypes) runs with no
+Python at all, but it must find everything itself:
+
+* mjData fields: the word offsets of the array pointers it needs (qpos, qvel, qfrc_passive, ...) and the byte
+  offset of `time` inside the mjData struct. They are found at start-up by matching the addresses the Python
+  bindings report (d.qpos.ctypes.data, ...) against the words of the live struct, and `time` sits three words
+  before `buffer` (mjdata.h: `mjtNum time; mjtNum energy[2]; void* buffer;`), which is checked with a sentinel
+  value. Nothing is hard-coded, so a MuJoCo version that reorders fields still works or fails loudly.
+* its run context (the arrays it reads and writes: pneumatic state, parameters, outputs), looked up by the
+  mjData address in REGISTRY, a fixed-size int64 table allocated once per process whose address is compiled
+  into the callback as a constant (numba freezes globals at compile time, so the table's address -- not its
+  contents -- is what the callback captures). Unknown mjData pointers (other models in the same process) are
+  ignored safely.
+
+All raw pointer work is confined to this module; `as_array` is the only way kernels turn an address into an
+array, always with an explicit length. The functions here are compiled per process and never cached: they
+embed REGISTRY's address.
+"""
+import ctypes
+import weakref
+
+import mujoco
+import numba as nb
+import numpy as np
+from numba import types
+from numba.core import cgutils
+from numba.extending import intrinsic
+
+REGISTRY_ROWS = 256          # live (mjData, context) registrations at once
+REGISTRY = np.zeros((REGISTRY_ROWS, 2), np.int64)   # (mjData address, context-array address); 0 = free
+REGISTRY_ADDRESS = REGISTRY.ctypes.data
+TIME_SENTINEL = 12345.678901234567
+
+
+@intrinsic
+def _address_to_voidptr(typingctx, address):
+    """int64 address -> void* (numba intrinsic)."""
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], cgutils.voidptr_t)
+    return types.voidptr(types.int64), codegen
+
+
+@nb.njit(inline="always")
+def as_array(address, n, dtype):
+    """A length-n view of memory at an integer address (no bounds checks: n must be right)."""
+    return nb.carray(_address_to_voidptr(address), (n,), dtype)
+
+
+@intrinsic
+def voidptr_address(typingctx, p):
+    """Integer address of a void* (the callback's mjData*) (numba intrinsic)."""
+    def codegen(context, builder, signature, args):
+        return builder.ptrtoint(args[0], cgutils.intp_t)
+    return types.int64(types.voidptr), codegen
+
+
+def _words(address, n):
+    return np.ctypeslib.as_array((ctypes.c_int64 * n).from_address(address))
+
+
+def mjdata_layout(m, d, fields=("qpos", "qvel", "qfrc_passive")):
+    """Word offsets of the named array-pointer fields and of `time` inside mjData, found on the live struct.
+
+    Returns {"time": word offset, name: word offset, ...}. Raises RuntimeError if a field cannot be located
+    unambiguously (zero-size arrays share addresses: every requested array must have a non-zero size)."""
+    base = d._address
+    qpos = d.qpos.ctypes.data
+    # scan forward in chunks until `buffer` and `qpos` (equal addresses, mjdata.h) are both found
+    found = []
+    n = 0
+    chunk = 4096
+    limit = 1 << 20
+    words = None
+    while len(found) < 2 and n < limit:
+        n += chunk
+        words = _words(base, n)
+        found = list(np.nonzero(words == qpos)[0])
+    if len(found) < 2:
+        raise RuntimeError("mjData layout: could not find the buffer/qpos pointers in the struct")
+    k_buffer = int(found[0])
+    out = {"time": k_buffer - 3}
+    saved = d.time
+    d.time = TIME_SENTINEL
+    ok = _words(base, k_buffer)[out["time"]] == np.float64(TIME_SENTINEL).view(np.int64)
+    d.time = saved
+    if not ok:
+        raise RuntimeError("mjData layout: `time` is not three words before `buffer`; mjdata.h changed")
+    span = _words(base, k_buffer + 4096)
+    for name in fields:
+        arr = getattr(d, name)
+        if arr.size == 0:
+            raise RuntimeError(f"mjData field {name} has size 0: its address is shared and cannot be located")
+        hits = [int(i) for i in np.nonzero(span == arr.ctypes.data)[0] if i > k_buffer]
+        if name == "qpos":
+            hits = [h for h in hits if h == found[1]]
+        if len(hits) != 1:
+            raise RuntimeError(f"mjData layout: pointer field {name} found {len(hits)} times")
+        out[name] = hits[0]
+    return out
+
+
+def register(owner, d, context):
+    """Make `context` (an int64 array) the callback context of mjData `d` for as long as `owner` lives: the entry
+    is removed when owner is collected (or by unregister), so a later mjData at the same address never meets a
+    stale context."""
+    if context.dtype != np.int64 or not context.flags.c_contiguous:
+        raise TypeError("context must be a C-contiguous int64 array")
+    unregister(d)
+    free = np.nonzero(REGISTRY[:, 0] == 0)[0]
+    if free.size == 0:
+        raise RuntimeError(f"more than {REGISTRY_ROWS} simulations registered at once")
+    REGISTRY[free[0]] = (d._address, context.ctypes.data)
+    weakref.finalize(owner, _unregister_address, d._address, context.ctypes.data)
+
+
+def _unregister_address(d_address, context_address):
+    REGISTRY[(REGISTRY[:, 0] == d_address) & (REGISTRY[:, 1] == context_address)] = 0
+
+
+def unregister(d):
+    REGISTRY[REGISTRY[:, 0] == d._address] = 0
+
+
+@nb.njit(inline="always")
+def lookup(d_address):
+    """Context-array address registered for this mjData, or 0."""
+    reg = as_array(REGISTRY_ADDRESS, 2 * REGISTRY_ROWS, np.int64)
+    for i in range(REGISTRY_ROWS):
+        if reg[2 * i] == d_address:
+            return reg[2 * i + 1]
+    return 0
+
+
+def install_passive(cfunc):
+    """Install a numba cfunc as MuJoCo's passive-force callback (process-global)."""
+    mujoco.set_mjcb_passive(cfunc.ctypes)
+
+
+def uninstall_passive():
+    mujoco.set_mjcb_passive(None)
