@@ -7,11 +7,35 @@ _nrt=False compiles without numba's reference-counting runtime: the kernels neve
 tried would fail to compile), and the atomic reference counts on every array argument cost ~10 % of a network
 step (benchmarks/pneumatics.py: 11.4 -> 10.1 us). Functions that allocate or build views of 2-D arrays for
 Python callers (e.g. airspring.area) use plain numba.njit.
+
+Cache safety: numba invalidates a cached function when its own source file changes, not when a callee in
+another file does, so after an edit of (say) orifice.py the cached solver would keep the old orifice law.
+drop_stale_cache() removes every cache file of the package older than the newest source file of the
+project's kernel packages; it runs when `pneumatics` is imported.
 """
+from pathlib import Path
+
 import numba as nb
+
+KERNEL_PACKAGES = ("pneumatics", "vehicle")
 
 
 def kernel(fn=None, **options):
     opts = dict(cache=True, _nrt=False)
     opts.update(options)
     return nb.njit(**opts) if fn is None else nb.njit(**opts)(fn)
+
+
+def drop_stale_cache(root=Path(__file__).resolve().parent.parent):
+    """Delete numba cache files (*.nbi, *.nbc) that are older than any kernel package's source file."""
+    sources = [p for pkg in KERNEL_PACKAGES for p in (root / pkg).glob("*.py")]
+    if not sources:
+        return
+    newest = max(p.stat().st_mtime for p in sources)
+    for pkg in KERNEL_PACKAGES:
+        for f in list((root / pkg / "__pycache__").glob("*.nb[ic]")):
+            try:
+                if f.stat().st_mtime < newest:
+                    f.unlink()
+            except FileNotFoundError:
+                pass   # another process removed it first
