@@ -15,13 +15,35 @@ import pytest
 
 from pneumatics import orifice as O
 from pneumatics import pipe as P
-from pneumatics.airspring import (TRACTOR_AIRSPRING, TRAILER_AIRSPRING, area, dvolume_dh,
-                                  end_stop_force, volume)
+from pneumatics.airspring import (
+    TRACTOR_AIRSPRING,
+    TRAILER_AIRSPRING,
+    area,
+    dvolume_dh,
+    end_stop_force,
+    volume,
+)
 from pneumatics.check_valve import opening_fraction
 from pneumatics.gas import Gas, viscosity
-from pneumatics.layout import (Airspring, Boundary, Chamber, CheckValve, Layout, LevelingValve, Orifice, Pipe,
-                               unit_layout, with_failure)
-from pneumatics.leveling_valve import BARKSDALE_52321, HADLEY_500, ValveType, shaped_table, table_lookup
+from pneumatics.layout import (
+    Airspring,
+    Boundary,
+    Chamber,
+    CheckValve,
+    Layout,
+    LevelingValve,
+    Orifice,
+    Pipe,
+    unit_layout,
+    with_failure,
+)
+from pneumatics.leveling_valve import (
+    BARKSDALE_52321,
+    HADLEY_500,
+    ValveType,
+    shaped_table,
+    table_lookup,
+)
 from pneumatics.units import IN, IN2, IN3, PSI
 
 GAMMA = 1.38       # seed Table 4-2

@@ -3,15 +3,24 @@ import dataclasses
 
 import numpy as np
 import pytest
+from reference import Drive, make_network, run_reference, run_stepper
 
 from pneumatics import solver as S
 from pneumatics.airspring import TRACTOR_AIRSPRING
 from pneumatics.gas import Gas
-from pneumatics.layout import (Airspring, Boundary, Chamber, Layout, Orifice, spring_name, unit_layout,
-                               vehicle_layout, with_failure)
+from pneumatics.layout import (
+    Airspring,
+    Boundary,
+    Chamber,
+    Layout,
+    Orifice,
+    spring_name,
+    unit_layout,
+    vehicle_layout,
+    with_failure,
+)
 from pneumatics.network import Network, PneumaticStepError
 from pneumatics.units import IN, PSI
-from reference import Drive, make_network, run_reference, run_stepper
 
 T_END = 1.5
 # Order-of-accuracy tests measure the integrator, so the Newton error (which accumulates over the steps at the

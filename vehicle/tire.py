@@ -1,0 +1,136 @@
+"""Tire force characteristic: TMeasy (Rill), steady-state longitudinal and lateral force with combined slip and
+load-dependent parameters, for a 295/75R22.5 truck tire.
+
+Characteristic (G. Rill, Road Vehicle Dynamics, 2011, ch. 3; Rill, "TMeasy", 2013):
+  * per direction d in {x, y}: initial slope dF0_d, maximum F_M,d at slip s_M,d, sliding force F_S,d from slip
+    s_S,d on, each given at the nominal load p_n and at 2 p_n; forces and slopes vary with load Fz along the
+    quadratic through the origin X(Fz) = (Fz/p_n) [2 X1 - X2/2 - (X1 - X2/2) Fz/p_n], slips linearly;
+  * combined slip: normalised slips s_x/ŝ_x, s_y/ŝ_y with
+        ŝ_x = s_Mx/(s_Mx + s_My) + (F_Mx/dF0x)/(F_Mx/dF0x + F_My/dF0y)   (ŝ_y likewise),
+    generalised slip s = |(s_x/ŝ_x, s_y/ŝ_y)| and direction (cos phi, sin phi) = (s_x/ŝ_x, s_y/ŝ_y)/s;
+    the generalised characteristic's parameters are the direction-weighted combinations
+        dF0 = |(dF0x ŝ_x cos, dF0y ŝ_y sin)|,  s_M = |(s_Mx/ŝ_x cos, s_My/ŝ_y sin)|,  F_M = |(F_Mx cos, F_My sin)|
+    (s_S, F_S likewise);
+  * generalised force F(s): dF0 s / (1 + t (t + dF0 s_M/F_M - 2)), t = s/s_M, up to s_M; a cubic blend from F_M to
+    F_S over (s_M, s_S); F_S beyond. Then F_x = F cos phi, F_y = F sin phi.
+Slips (dimensionless, the forces have their signs): s_x = -(v_x - r_D Omega)/(r_D |Omega| + v_N),
+s_y = -v_y/(r_D |Omega| + v_N), v_N a small regularising speed.
+Pure-slip limits: F_y(s_y) has initial slope dF0y, maximum F_My at s_My and F_Sy from s_Sy on.
+
+Parameters: the TMeasy truck-tire pattern of Project Chrono (ChTMeasyTire::GuessTruck80Par; normalised from
+the Pacejka data set): dF0/p_n, F_M/p_n, s_M, F_S/p_n, s_S at p_n and 2 p_n below, with p_n = half the tire's
+load-index capacity (295/75R22.5, load index 144: 2800 kg). Vertical stiffness from the seed (Table B-1:
+919,370 N/m per tire). Validity: dry asphalt-like friction; slips of any size; no camber or turn slip.
+"""
+import math
+from dataclasses import dataclass
+
+from pneumatics.jit import kernel
+from pneumatics.units import G0, IN
+
+N_PAR = 21      # parameter vector length (see TireParams.vector)
+
+
+@dataclass(frozen=True)
+class TireParams:
+    name: str = "295/75R22.5 LI144 (TMeasy truck pattern)"
+    p_n: float = 0.5 * 2800.0 * G0          # N, nominal load = half the load-index capacity
+    radius: float = 0.5 * 22.5 * IN + 0.75 * 0.295   # m, unloaded: rim radius + section height
+    width: float = 0.295                    # m
+    vertical_stiffness: float = 919370.0    # N/m, seed Table B-1
+    vertical_damping: float = 1.0e3         # N s/m, assumed (light: radial tire damping is small)
+    # (at p_n, at 2 p_n): forces and slopes divided by the load, slips as they are
+    dfx0: tuple = (17.7764, 14.5301)
+    fxm: tuple = (0.89965, 0.77751)
+    sxm: tuple = (0.10811, 0.12389)
+    fxs: tuple = (0.46183, 0.42349)
+    sxs: tuple = (0.66667, 0.66667)
+    dfy0: tuple = (7.4013, 6.8505)
+    fym: tuple = (0.75876, 0.72628)
+    sym: tuple = (0.33167, 0.33216)
+    fys: tuple = (0.68276, 0.65319)
+    sys: tuple = (1.0296, 1.0296)
+
+    def vector(self):
+        """Flat parameters (N_PAR floats) for the kernels: p_n, then (value at p_n, value at 2 p_n) in absolute units for
+        dfx0, fxm, sxm, fxs, sxs, dfy0, fym, sym, fys, sys."""
+        out = [self.p_n]
+        for name in ("dfx0", "fxm", "sxm", "fxs", "sxs", "dfy0", "fym", "sym", "fys", "sys"):
+            a, b = getattr(self, name)
+            if name.startswith("s"):
+                out += [a, b]
+            else:
+                out += [a * self.p_n, b * 2.0 * self.p_n]
+        return out
+
+
+PROVENANCE = {
+    "dfx0..sys": "Project Chrono ChTMeasyTire::GuessTruck80Par (TMeasy truck pattern, normalised from Pacejka's "
+                 "data set)",
+    "p_n": "TMeasy convention: half the load-index capacity (LI 144 = 2800 kg, ETRTO)",
+    "radius": "295/75R22.5 geometry", "vertical_stiffness": "seed Table B-1 (1,838,740 N/m per dual pair)",
+    "vertical_damping": "assumed",
+}
+
+
+@kernel(inline="always")
+def _load_force(x1, x2, fz, pn):
+    """Quadratic through the origin: x1 at p_n, x2 at 2 p_n."""
+    r = fz / pn
+    return r * (2.0 * x1 - 0.5 * x2 - (x1 - 0.5 * x2) * r)
+
+
+@kernel(inline="always")
+def _load_slip(s1, s2, fz, pn):
+    return s1 + (s2 - s1) * (fz / pn - 1.0)
+
+
+@kernel
+def generalized_force(s, df0, sm, fm, ss, fs):
+    """TMeasy generalised characteristic F(s) for s >= 0."""
+    if s <= 0.0:
+        return 0.0
+    if s <= sm:
+        t = s / sm
+        return df0 * s / (1.0 + t * (t + df0 * sm / fm - 2.0))
+    if s >= ss:
+        return fs
+    t = (s - sm) / (ss - sm)
+    return fm - (fm - fs) * t * t * (3.0 - 2.0 * t)
+
+
+@kernel
+def tire_forces(tp, o, fz, sx, sy):
+    """(F_x, F_y) in N at vertical load fz (N) and slips sx, sy; tp[o:o + N_PAR] = TireParams.vector()."""
+    if fz <= 0.0:
+        return 0.0, 0.0
+    pn = tp[o]
+    dfx0 = _load_force(tp[o + 1], tp[o + 2], fz, pn)
+    fxm = _load_force(tp[o + 3], tp[o + 4], fz, pn)
+    sxm = _load_slip(tp[o + 5], tp[o + 6], fz, pn)
+    fxs = _load_force(tp[o + 7], tp[o + 8], fz, pn)
+    sxs = _load_slip(tp[o + 9], tp[o + 10], fz, pn)
+    dfy0 = _load_force(tp[o + 11], tp[o + 12], fz, pn)
+    fym = _load_force(tp[o + 13], tp[o + 14], fz, pn)
+    sym = _load_slip(tp[o + 15], tp[o + 16], fz, pn)
+    fys = _load_force(tp[o + 17], tp[o + 18], fz, pn)
+    sys = _load_slip(tp[o + 19], tp[o + 20], fz, pn)
+    # combined-slip normalisation
+    a = fxm / dfx0
+    b = fym / dfy0
+    shx = sxm / (sxm + sym) + a / (a + b)
+    shy = sym / (sxm + sym) + b / (a + b)
+    xn = sx / shx
+    yn = sy / shy
+    s = math.sqrt(xn * xn + yn * yn)
+    if s == 0.0:
+        return 0.0, 0.0
+    c = xn / s
+    sn = yn / s
+    df0 = math.hypot(dfx0 * shx * c, dfy0 * shy * sn)
+    sm = math.hypot(sxm / shx * c, sym / shy * sn)
+    fm = math.hypot(fxm * c, fym * sn)
+    ss = math.hypot(sxs / shx * c, sys / shy * sn)
+    fs = math.hypot(fxs * c, fys * sn)
+    f = generalized_force(s, df0, sm, fm, ss, fs)
+    return f * c, f * sn
