@@ -1,0 +1,130 @@
+"""Reference paths for the driver, sampled by arc length: single lane change and steady-state cornering.
+
+A Path holds x, y (m, ground frame, ISO 8855: x forward along the start direction, y left), heading psi (rad)
+and curvature kappa (1/m, + turning left) at arc lengths s = k ds, from closed forms (no numerical
+differentiation), so heading and curvature are exact at the samples.
+
+* Single lane change (seed §6.2(a)): y(x) = Y (xi - sin(2 pi xi)/(2 pi)), xi = (x - x0)/L on [x0, x0 + L]; the
+  lateral acceleration along it is one full sine period (zero curvature, slope and jerk at both ends) -- the
+  ISO 14791 / PBS single-lane-change shape. Y = 3.66 m (one 12-ft lane). L defaults to v / f with f = 0.4 Hz,
+  the lane-change frequency of ISO 14791 and of rearward-amplification practice; the peak lateral acceleration
+  of the path is then 2 pi Y f^2 (0.38 g).
+* Steady-state cornering (seed §6.2(b), §7.4.1): a straight of length L_s, then a constant radius R to the left or
+  right (chapter 6: 28 mph on R = 262.5 ft; chapter 7: 30 mph, 1650 ft straight, R = 263 ft, left). The seed's
+  path has a curvature step at the entry; an optional clothoid of length L_c (default 0, as the seed) ramps the
+  curvature linearly instead.
+"""
+import math
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+
+from pneumatics.units import FT, MPH
+from pneumatics.validate import require_nonnegative, require_positive, require_range
+
+LANE_WIDTH = 12 * FT          # 3.66 m
+LANE_CHANGE_FREQ = 0.4        # Hz, ISO 14791 single lane change
+DS = 0.25                     # m, sample spacing
+
+
+@dataclass(frozen=True)
+class Path:
+    name: str
+    ds: float
+    x: np.ndarray
+    y: np.ndarray
+    psi: np.ndarray
+    kappa: np.ndarray
+
+    @property
+    def length(self):
+        return self.ds * (self.x.size - 1)
+
+
+def _lane_change_shape(x, x0, L, offset):
+    """y, dy/dx, d2y/dx2 of the one-period-sine lane change starting at x0 over length L."""
+    w = 2 * np.pi
+    xi = np.clip((x - x0) / L, 0.0, 1.0)
+    inside = (x > x0) & (x < x0 + L)
+    y = offset * (xi - np.sin(w * xi) / w)
+    dy = np.where(inside, offset * (1 - np.cos(w * xi)) / L, 0.0)
+    d2y = np.where(inside, offset * w * np.sin(w * xi) / L ** 2, 0.0)
+    return y, dy, d2y
+
+
+def lane_change(speed, offset=LANE_WIDTH, transition=None, lead_in=60.0, lead_out=120.0, ds=DS):
+    """Single lane change at `speed` (m/s): straight lead-in, the one-period-sine transition, straight lead-out."""
+    require_positive("maneuver.speed (m/s)", speed, "m/s")
+    require_range("maneuver.lane_offset_m", offset, -10.0, 10.0, "m")
+    L = speed / LANE_CHANGE_FREQ if transition is None else require_positive("maneuver.transition_m", transition, "m")
+    require_nonnegative("lead-in length", lead_in, "m")
+    require_nonnegative("lead-out length", lead_out, "m")
+    # arc length of the graph y(x) on a fine grid (trapezoid), then samples every ds of arc length
+    total = lead_in + L + lead_out
+    xs = np.linspace(0.0, total, int(20 * total / ds) + 1)
+    dy = _lane_change_shape(xs, lead_in, L, offset)[1]
+    g = np.sqrt(1 + dy ** 2)
+    arc = np.concatenate([[0.0], np.cumsum(0.5 * (g[1:] + g[:-1]) * np.diff(xs))])
+    xq = np.interp(np.arange(0.0, arc[-1], ds), arc, xs)
+    y, dy, d2y = _lane_change_shape(xq, lead_in, L, offset)
+    return Path("lane_change", ds, xq, y, np.arctan(dy), d2y / (1 + dy ** 2) ** 1.5)
+
+
+def steady_cornering(radius, straight, direction="left", clothoid=0.0, arc_angle=2.5 * np.pi, ds=DS):
+    """Straight of `straight` m, optional clothoid of `clothoid` m, then radius `radius` m over `arc_angle` rad."""
+    require_positive("maneuver.radius_m", radius, "m")
+    require_nonnegative("maneuver.straight_m", straight, "m")
+    require_nonnegative("maneuver.clothoid_m", clothoid, "m")
+    if direction not in ("left", "right"):
+        raise ValueError(f"maneuver.direction = {direction!r} is not known: valid values are ['left', 'right']")
+    sign = 1.0 if direction == "left" else -1.0
+    k_end = sign / radius
+    total = straight + clothoid + radius * arc_angle
+    s = np.arange(0.0, total + 0.5 * ds, ds)
+    kappa = np.where(s < straight, 0.0,
+                     np.where(s < straight + clothoid, k_end * (s - straight) / max(clothoid, 1e-300), k_end))
+    # heading: exact integral of the piecewise-linear curvature
+    s1 = np.clip(s - straight, 0.0, clothoid)
+    s2 = np.clip(s - straight - clothoid, 0.0, None)
+    psi = k_end * (0.5 * s1 ** 2 / clothoid if clothoid > 0 else 0.0) + k_end * s2
+    # position: heading integrated with the trapezoid rule on a 20x finer grid, then sampled
+    fine = np.linspace(0.0, s[-1], 20 * (s.size - 1) + 1)
+    f1 = np.clip(fine - straight, 0.0, clothoid)
+    f2 = np.clip(fine - straight - clothoid, 0.0, None)
+    fpsi = k_end * (0.5 * f1 ** 2 / clothoid if clothoid > 0 else 0.0) + k_end * f2
+    dxf = np.cos(fpsi)
+    dyf = np.sin(fpsi)
+    h = fine[1] - fine[0]
+    xf = np.concatenate([[0.0], np.cumsum(0.5 * (dxf[1:] + dxf[:-1]) * h)])
+    yf = np.concatenate([[0.0], np.cumsum(0.5 * (dyf[1:] + dyf[:-1]) * h)])
+    return Path(f"steady_cornering_{direction}", ds, xf[::20], yf[::20], psi, kappa)
+
+
+def seed_cornering(chapter):
+    """The seed's steady-state cornering set-ups: (speed m/s, Path)."""
+    if chapter == 6:
+        return 28 * MPH, steady_cornering(262.5 * FT, 100.0, "left")
+    if chapter == 7:
+        return 30 * MPH, steady_cornering(263 * FT, 1650 * FT, "left")
+    raise ValueError(f"chapter = {chapter!r} is not known: valid values are [6, 7]")
+
+
+@nb.njit(cache=True)
+def project(px, py, ppsi, ds, x, y, hint):
+    """Nearest path sample to (x, y), searched locally around index `hint` (the driver's previous one), and the
+    signed lateral error (m, + = the point is left of the path). Returns (index, arc length, lateral error)."""
+    n = px.shape[0]
+    k = min(max(hint, 0), n - 1)
+    d = (px[k] - x) ** 2 + (py[k] - y) ** 2
+    while k + 1 < n and (px[k + 1] - x) ** 2 + (py[k + 1] - y) ** 2 < d:
+        k += 1
+        d = (px[k] - x) ** 2 + (py[k] - y) ** 2
+    while k > 0 and (px[k - 1] - x) ** 2 + (py[k - 1] - y) ** 2 < d:
+        k -= 1
+        d = (px[k] - x) ** 2 + (py[k] - y) ** 2
+    c = math.cos(ppsi[k])
+    s = math.sin(ppsi[k])
+    along = (x - px[k]) * c + (y - py[k]) * s
+    lateral = -(x - px[k]) * s + (y - py[k]) * c
+    return k, k * ds + along, lateral
