@@ -1,0 +1,149 @@
+"""Assemble the tractor-semitrailer MuJoCo model from mjcf/tractor.xml, mjcf/trailer.xml and the parameter set.
+
+Topology (ISO 8855 axes; tractor origin on the ground under the steer axle, trailer origin at the kingpin):
+
+    tractor (free) --+-- tractor_a0 (bounce, roll) -- 2 knuckles (steer) -- 2 wheels (spin)
+                     +-- tractor_a1, tractor_a2 (bounce, roll) -- 4 wheels each (spin), duals
+                     +-- [fifth_wheel site] trailer_body (yaw, pitch, roll about the kingpin)
+                            +-- trailer_payload (welded)
+                            +-- trailer_a1, trailer_a2 (bounce, roll) -- 4 wheels each (spin)
+
+18 wheels, each its own body and spin joint at its own lateral position. All physical values come from the
+parameter set (vehicle/parameters.py, vehicle/tire.py); the XML files hold structure and looks. Axles sit at the
+static loaded tire radius of the hand statics, so the assembled pose is the design ride height. Suspension,
+tire and fifth-wheel lash forces are not MuJoCo elements: the native callback computes them (next step).
+
+Fifth wheel: yaw +-90 deg, pitch -11..+7 deg, roll +-0.5 deg (seed Table C-1) as joint ranges; the stiff roll
+beyond the lash is applied by the callback.
+"""
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+
+from .parameters import Vehicle
+from .statics import static_loads
+from .tire import TireParams
+
+MJCF = Path(__file__).resolve().parent.parent / "mjcf"
+FIFTH_WHEEL_RANGES = {"yaw": (-math.radians(90), math.radians(90)), "pitch": (-math.radians(11), math.radians(7)),
+                      "roll": (-math.radians(0.5), math.radians(0.5))}   # seed Table C-1
+
+
+@dataclass(frozen=True)
+class Wheel:
+    mass: float = 86.0                  # kg: tire ~54 kg + steel disc wheel ~32 kg (assumed, typical 22.5-in)
+    spin_inertia: float = 18.0          # kg m^2 (assumed: Chrono's 385/65R22.5 TMeasy tire 16.3 + wheel)
+    tilt_inertia: float = 10.0          # kg m^2 (assumed, idem 9.4 + wheel)
+    dual_spacing: float = 13.3 * 0.0254  # m between dual tire centres (assumed: common 22.5-in dual spacing)
+    knuckle_mass: float = 25.0          # kg per steer knuckle (assumed)
+
+
+def _inertial(body, mass, pos, diag):
+    body.mass = mass
+    body.ipos = list(pos)
+    body.inertia = list(diag)
+    body.explicitinertial = True
+
+
+def _add_axle(parent, name, x, z, track, mass, wheel, tire, duals, steer):
+    """A solid axle body (bounce, roll) at (x, 0, z) in `parent`, with 2 single or 4 dual wheels."""
+    axle = parent.add_body(name=name, pos=[x, 0.0, z])
+    axle.add_joint(name=f"{name}_bounce", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1])
+    axle.add_joint(name=f"{name}_roll", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[1, 0, 0])
+    n_wheels = 4 if duals else 2
+    m_axle = mass - n_wheels * wheel.mass - (2 * wheel.knuckle_mass if steer else 0.0)
+    if m_axle <= 0:
+        raise ValueError(f"{name}: unsprung mass {mass:g} kg is less than its wheels' {n_wheels * wheel.mass:g} kg")
+    i_roll = m_axle * track ** 2 / 12.0       # uniform beam across the track
+    _inertial(axle, m_axle, (0, 0, 0), (i_roll, 0.05 * i_roll, i_roll))
+    axle.add_geom(type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[0.06, 0, 0], fromto=[0, -0.5 * track, 0, 0, 0.5 * track, 0],
+                  contype=0, conaffinity=0, rgba=[0.3, 0.3, 0.3, 1])
+    offsets = (("inner", -0.5 * wheel.dual_spacing), ("outer", 0.5 * wheel.dual_spacing)) if duals else (("", 0.0),)
+    for side, sgn in (("left", 1.0), ("right", -1.0)):
+        for tag, off in offsets:
+            wname = f"{name}_{side}" + (f"_{tag}" if tag else "")
+            y = sgn * (0.5 * track + off)
+            holder = axle
+            if steer:
+                holder = axle.add_body(name=f"{wname}_knuckle", pos=[0, y, 0])
+                holder.add_joint(name=f"{wname}_steer", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1],
+                                 range=[-0.7, 0.7], limited=mujoco.mjtLimited.mjLIMITED_TRUE)
+                _inertial(holder, wheel.knuckle_mass, (0, 0, 0), (0.5, 0.5, 0.5))
+                y = 0.0
+            w = holder.add_body(name=f"{wname}_wheel", pos=[0, y, 0])
+            w.add_joint(name=f"{wname}_spin", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0])
+            _inertial(w, wheel.mass, (0, 0, 0), (wheel.tilt_inertia, wheel.spin_inertia, wheel.tilt_inertia))
+            w.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[tire.radius, 0.5 * tire.width, 0],
+                       quat=[math.cos(math.pi / 4), math.sin(math.pi / 4), 0, 0], contype=0, conaffinity=0,
+                       rgba=[0.1, 0.1, 0.1, 1])
+    return axle
+
+
+def build_spec(v: Vehicle = Vehicle(), wheel: Wheel = Wheel(), tire: TireParams = TireParams()):
+    """MjSpec of the whole combination at its design ride height."""
+    t, r, pl = v.tractor, v.trailer, v.payload
+    loads = static_loads(v)
+    spec = mujoco.MjSpec.from_file(str(MJCF / "tractor.xml"))
+    spec.modelname = "tractor_semitrailer"
+    spec.option.timestep = 1e-3
+    body = spec.body("tractor")
+    _inertial(body, t.sprung_mass, (-t.cg_x, 0, t.cg_z), (t.roll_inertia, t.pitch_inertia, t.yaw_inertia))
+    spec.site("fifth_wheel").pos = [-t.fifth_wheel_x, 0, t.fifth_wheel_z]
+    z_axle = {}
+    for k, key in enumerate(("tractor_a0", "tractor_a1", "tractor_a2")):
+        n_tires = 2 if k == 0 else 4
+        z_axle[key] = tire.radius - loads.axle[key] / (n_tires * tire.vertical_stiffness)
+        _add_axle(body, key, -t.axle_x[k], z_axle[key], t.track[k], t.unsprung_mass[k], wheel, tire,
+                  duals=k > 0, steer=k == 0)
+    trl = mujoco.MjSpec.from_file(str(MJCF / "trailer.xml"))
+    spec.site("fifth_wheel").attach_body(trl.body("body"), "trailer_", "")
+    tb = spec.body("trailer_body")
+    # tare inertia: thin-walled box 53 ft x 8.5 ft x 9 ft about its own CG (assumed: the seed gives none)
+    Lx, Ly, Lz = r.length, 2.59, 2.74
+    it = r.tare_mass / 12.0
+    _inertial(tb, r.tare_mass, (-r.tare_cg_x, 0, r.tare_cg_z - r.kingpin_z),
+              (it * (Ly ** 2 + Lz ** 2), it * (Lx ** 2 + Lz ** 2), it * (Lx ** 2 + Ly ** 2)))
+    for name, axis in (("yaw", [0, 0, 1]), ("pitch", [0, 1, 0]), ("roll", [1, 0, 0])):
+        tb.add_joint(name=f"fifth_wheel_{name}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=axis,
+                     range=list(FIFTH_WHEEL_RANGES[name]), limited=mujoco.mjtLimited.mjLIMITED_TRUE)
+    pb = spec.body("trailer_payload")
+    # payload: uniform solid block over the deck, from a 1.2 m floor (assumed) to twice its CG height above it
+    h = 2.0 * (pl.cg_z - 1.2)
+    px, py = r.length - 0.3, 2.44
+    pb.pos = [-v.payload_cg_x, pl.lateral_offset, pl.cg_z - r.kingpin_z]
+    ip = pl.mass / 12.0
+    _inertial(pb, max(pl.mass, 1e-6), (0, 0, 0), (ip * (py ** 2 + h ** 2) + 1e-6, ip * (px ** 2 + h ** 2) + 1e-6,
+                                                 ip * (px ** 2 + py ** 2) + 1e-6))
+    for k, key in enumerate(("trailer_a1", "trailer_a2")):
+        z_axle[key] = tire.radius - loads.axle[key] / (4 * tire.vertical_stiffness)
+        _add_axle(tb, key, -r.axle_x[k], z_axle[key] - r.kingpin_z, r.track, r.unsprung_mass[k], wheel, tire,
+                  duals=True, steer=False)
+    return spec
+
+
+def total_mass(v: Vehicle = Vehicle()):
+    """Mass of the parameter set (kg)."""
+    t, r, pl = v.tractor, v.trailer, v.payload
+    return t.sprung_mass + sum(t.unsprung_mass) + r.tare_mass + sum(r.unsprung_mass) + pl.mass
+
+
+def build_model(v: Vehicle = Vehicle(), **kw):
+    spec = build_spec(v, **kw)
+    return spec, spec.compile()
+
+
+def wheel_names(model):
+    return [model.body(i).name for i in range(model.nbody) if model.body(i).name.endswith("_wheel")]
+
+
+def write_xml(spec, path):
+    """The assembled model as one MJCF file (opens in MuJoCo's viewer)."""
+    Path(path).write_text(spec.to_xml())
+    return path
+
+
+if __name__ == "__main__":   # python -m vehicle.model OUT.xml
+    import sys
+    print(write_xml(build_spec(), sys.argv[1] if len(sys.argv) > 1 else "tractor_semitrailer.xml"))
