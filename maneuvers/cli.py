@@ -131,9 +131,14 @@ def run_bench(name, out, airspring_kw=None):
 
 
 def build_parser():
-    p = _Parser(prog="semiroll", description="Heavy-truck air-suspension simulator (seed dissertation chapter 4 "
-                                             "benches).")
-    sub = p.add_subparsers(dest="command", required=True, metavar="{bench}")
+    p = _Parser(prog="semiroll", description="Roll dynamics of tractor-semitrailers on air suspension: pneumatic "
+                                             "component benches (seed chapter 4) and the vehicle model.")
+    sub = p.add_subparsers(dest="command", required=True, metavar="{bench,model}")
+    mdl = sub.add_parser("model", help="write the assembled tractor-semitrailer MJCF (opens in MuJoCo's viewer)",
+                         description="Assemble the tractor-semitrailer from mjcf/ and the parameter set and write "
+                                     "it as one MJCF file.")
+    mdl.add_argument("--load", choices=("empty", "half", "full"), default="full", help="payload (seed Table 6-1)")
+    mdl.add_argument("--out", required=True, metavar="FILE", help="MJCF file to write")
     b = sub.add_parser("bench", help="run a pneumatic testing bench and write CSV/JSON/PNG files",
                        description="Run a seed chapter-4 testing bench; files go to --out.")
     b.add_argument("name", choices=BENCH_NAMES + ("all",), help="bench to run")
@@ -152,9 +157,21 @@ def build_parser():
     return p
 
 
+def write_model(load, path):
+    from vehicle.model import build_spec, write_xml
+    from vehicle.parameters import Payload, Vehicle
+    return write_xml(build_spec(Vehicle(payload=Payload.named(load))), path)
+
+
 def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command == "model":
+        try:
+            print(f"model: wrote {write_model(args.load, args.out)}")
+        except OSError as e:
+            parser.error(f"--out = {args.out!r} cannot be written: {e.strerror}")
+        return 0
     overrides = [k for k in AIRSPRING_DEFAULTS if getattr(args, k) is not None]
     if overrides and args.name not in ("airspring", "all"):
         opt = "--" + overrides[0].replace("_", "-")

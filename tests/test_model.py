@@ -83,3 +83,11 @@ def test_bad_payload_offset_is_refused():
     spec, m = build_model(Vehicle(payload=Payload(mass=0.0)))      # empty trailer builds too
     assert m.body("trailer_payload").mass[0] < 1e-5
     assert np.isfinite(m.body_mass).all()
+
+
+def test_cli_writes_a_loadable_model(tmp_path):
+    from maneuvers.cli import main
+    out = tmp_path / "truck.xml"
+    assert main(["model", "--load", "half", "--out", str(out)]) == 0
+    m = mujoco.MjModel.from_xml_path(str(out))
+    assert m.nbody == 29 and m.njnt == 34
