@@ -22,6 +22,8 @@ from pathlib import Path
 
 import mujoco
 
+from pneumatics.units import G0
+
 from .parameters import Vehicle
 from .statics import static_loads
 from .tire import TireParams
@@ -88,6 +90,7 @@ def build_spec(v: Vehicle = Vehicle(), wheel: Wheel = Wheel(), tire: TireParams 
     spec = mujoco.MjSpec.from_file(str(MJCF / "tractor.xml"))
     spec.modelname = "tractor_semitrailer"
     spec.option.timestep = 1e-3
+    spec.option.gravity = [0.0, 0.0, -G0]          # the statics' g
     body = spec.body("tractor")
     _inertial(body, t.sprung_mass, (-t.cg_x, 0, t.cg_z), (t.roll_inertia, t.pitch_inertia, t.yaw_inertia))
     spec.site("fifth_wheel").pos = [-t.fifth_wheel_x, 0, t.fifth_wheel_z]

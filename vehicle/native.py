@@ -4,11 +4,12 @@ MuJoCo's callbacks (mjcb_passive, mjcb_control) are process-global C function po
 (const mjModel*, mjData*). A numba @cfunc installed with mujoco.set_mjcb_passive(cf.ctypes) runs with no
 Python at all, but it must find everything itself:
 
-* mjData fields: the word offsets of the array pointers it needs (qpos, qvel, qfrc_passive, ...) and the byte
-  offset of `time` inside the mjData struct. They are found at start-up by matching the addresses the Python
-  bindings report (d.qpos.ctypes.data, ...) against the words of the live struct, and `time` sits three words
-  before `buffer` (mjdata.h: `mjtNum time; mjtNum energy[2]; void* buffer;`), which is checked with a sentinel
-  value. Nothing is hard-coded, so a MuJoCo version that reorders fields still works or fails loudly.
+* mjData fields: the word offsets of the array pointers it needs (qpos, qvel, qfrc_passive, xpos, ...) and of
+  `time` inside the mjData struct. `buffer` is located on the live struct (it holds the qpos address); the
+  pointer fields follow it one word each in the order of the installed mjdata.h, and every field used is checked
+  against the address the Python bindings report (d.qpos.ctypes.data, ...); `time` sits three words before
+  `buffer` (`mjtNum time; mjtNum energy[2]; void* buffer;`), checked with a sentinel value. Nothing is
+  hard-coded, so a MuJoCo version that reorders fields still works or fails loudly.
 * its run context (the arrays it reads and writes: pneumatic state, parameters, outputs), looked up by the
   mjData address in REGISTRY, a fixed-size int64 table allocated once per process whose address is compiled
   into the callback as a constant (numba freezes globals at compile time, so the table's address -- not its
@@ -20,7 +21,9 @@ array, always with an explicit length. The functions here are compiled per proce
 embed REGISTRY's address.
 """
 import ctypes
+import re
 import weakref
+from pathlib import Path
 
 import mujoco
 import numba as nb
@@ -88,18 +91,38 @@ def mjdata_layout(m, d, fields=("qpos", "qvel", "qfrc_passive")):
     d.time = saved
     if not ok:
         raise RuntimeError("mjData layout: `time` is not three words before `buffer`; mjdata.h changed")
-    span = _words(base, k_buffer + 4096)
+    names = _word_fields_after_buffer()
     for name in fields:
         arr = getattr(d, name)
         if arr.size == 0:
-            raise RuntimeError(f"mjData field {name} has size 0: its address is shared and cannot be located")
-        hits = [int(i) for i in np.nonzero(span == arr.ctypes.data)[0] if i > k_buffer]
-        if name == "qpos":
-            hits = [h for h in hits if h == found[1]]
-        if len(hits) != 1:
-            raise RuntimeError(f"mjData layout: pointer field {name} found {len(hits)} times")
-        out[name] = hits[0]
+            raise RuntimeError(f"mjData field {name} has size 0: its pointer cannot be checked")
+        if name not in names:
+            raise RuntimeError(f"mjData field {name} is not a pointer field of mjdata.h")
+        k = k_buffer + names.index(name)
+        if _words(base, k + 1)[k] != arr.ctypes.data:
+            raise RuntimeError(f"mjData layout: field {name} is not at word {k} as mjdata.h says")
+        out[name] = k
     return out
+
+
+def _word_fields_after_buffer():
+    """Names of the 8-byte fields of mjData from `buffer` on, in declaration order (mjdata.h of the installed
+    MuJoCo): pointers, and one uint64. Each occupies one word, so field i sits at word k_buffer + i."""
+    header = Path(mujoco.__file__).parent / "include" / "mujoco" / "mjdata.h"
+    text = header.read_text()
+    start = text.index("struct mjData_")
+    body = text[start:text.index("} mjData;", start)]
+    body = body[body.index("void*   buffer;"):]
+    names = []
+    for line in body.splitlines():
+        code = line.split("//")[0].strip()
+        if not code:
+            continue
+        m = re.fullmatch(r"[A-Za-z_][\w\s]*\*?\s*\*?\s*(\w+);", code)
+        if m is None or not ("*" in code or code.startswith(("uint64_t", "uintptr_t", "size_t"))):
+            raise RuntimeError(f"mjdata.h: unexpected declaration after buffer: {code!r}")
+        names.append(m.group(1))
+    return names
 
 
 def register(owner, d, context):

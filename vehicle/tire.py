@@ -52,8 +52,8 @@ class TireParams:
     sys: tuple = (1.0296, 1.0296)
 
     def vector(self):
-        """Flat parameters (N_PAR floats) for the kernels: p_n, then (value at p_n, value at 2 p_n) in absolute units for
-        dfx0, fxm, sxm, fxs, sxs, dfy0, fym, sym, fys, sys."""
+        """Flat parameters (N_PAR floats) for the kernels: p_n, then (value at p_n, value at 2 p_n) in absolute
+        units for dfx0, fxm, sxm, fxs, sxs, dfy0, fym, sym, fys, sys."""
         out = [self.p_n]
         for name in ("dfx0", "fxm", "sxm", "fxs", "sxs", "dfy0", "fym", "sym", "fys", "sys"):
             a, b = getattr(self, name)

@@ -1,0 +1,63 @@
+"""The coupled vehicle (MuJoCo + pneumatics + tires in the native callback): equilibrium, straight run, state."""
+import mujoco
+import numpy as np
+import pytest
+
+from vehicle.parameters import Payload, Vehicle
+from vehicle.sim import AXLES, VehicleSim
+
+
+def roll_deg(d):
+    w, x = d.qpos[3], d.qpos[4]
+    return np.degrees(2 * np.arctan2(x, w))
+
+
+@pytest.mark.parametrize("combo", [("balanced", "balanced"), ("oe", "oe")])
+def test_static_equilibrium_matches_hand_statics(combo):
+    sim = VehicleSim(Vehicle(payload=Payload.named("full")), *combo)
+    m, d = sim.model, sim.data
+    mujoco.mj_step(m, d, 1000)
+    supplied = sim.net.valve_supplied + sim.net.valve_exhausted
+    mujoco.mj_step(m, d, 1000)
+    assert sim.status == 0
+    assert sim.tire_loads().sum() == pytest.approx(sim.loads.total_weight, rel=2e-3)
+    for a in AXLES:
+        assert sim.axle_loads()[a] == pytest.approx(sim.loads.axle[a], rel=1e-2)
+    assert abs(roll_deg(d)) < 0.01
+    assert np.array_equal(sim.net.valve_supplied + sim.net.valve_exhausted, supplied)   # no valve flow after 1 s
+
+
+def _coasting(speed=15.0):
+    sim = VehicleSim()
+    m, d = sim.model, sim.data
+    d.qvel[0] = speed
+    for w in sim.wheels:
+        d.qvel[m.joint(w.replace("_wheel", "_spin")).dofadr[0]] = speed / 0.5
+    return sim
+
+
+def test_straight_coasting_run_is_stable_and_level():
+    sim = _coasting()
+    m, d = sim.model, sim.data
+    mujoco.mj_step(m, d, 3000)
+    assert sim.status == 0
+    assert abs(roll_deg(d)) < 0.01 and abs(d.qvel[1]) < 1e-6
+    assert 14.0 < d.qvel[0] < 15.0                       # rolling resistance slows it, slowly
+    assert d.qpos[0] == pytest.approx(3.0 * 14.9, rel=0.02)
+
+
+def test_checkpoint_restore_is_bit_identical():
+    sim = _coasting()
+    m, d = sim.model, sim.data
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    mujoco.mj_step(m, d, 500)
+    s = np.empty(mujoco.mj_stateSize(m, spec))
+    mujoco.mj_getState(m, d, s, spec)
+    saved = (s, sim.net.save_state(), sim.out.copy())
+    mujoco.mj_step(m, d, 700)
+    a = (d.qpos.copy(), d.qvel.copy(), sim.net.st.copy(), sim.out.copy())
+    mujoco.mj_setState(m, d, saved[0], spec)
+    sim.net.restore_state(saved[1])
+    sim.out[:] = saved[2]
+    mujoco.mj_step(m, d, 700)
+    assert all(np.array_equal(x, y) for x, y in zip(a, (d.qpos, d.qvel, sim.net.st, sim.out)))

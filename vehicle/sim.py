@@ -1,0 +1,130 @@
+"""The coupled vehicle: MuJoCo model + pneumatic network + native callback, set up at static equilibrium.
+
+Start state: the design pose of vehicle/model.py (wheel centres at the statics' loaded radii) with every airspring
+at its design height and the statics' pressure, valves at rest in their dead band. mj_step(model, data, n) then
+runs natively (callback.vehicle_passive).
+"""
+import mujoco
+import numpy as np
+
+from pneumatics.airspring import TRACTOR_AIRSPRING, TRAILER_AIRSPRING
+from pneumatics.layout import vehicle_layout, with_failure
+from pneumatics.network import Network
+
+from . import callback as C
+from . import native
+from .model import Wheel, build_model, wheel_names
+from .parameters import Vehicle
+from .statics import static_loads
+from .tire import TireParams
+
+ROLLING_RESISTANCE = 0.006    # -, assumed: low-rolling-resistance truck tire (EU label class B/C, ~6 kg/t)
+AXLES = ("tractor_a0", "tractor_a1", "tractor_a2", "trailer_a1", "trailer_a2")
+MJDATA_FIELDS = ("qpos", "qvel", "qfrc_passive", "xpos", "xmat", "cdof", "subtree_com", "cvel")
+
+
+class VehicleSim:
+    def __init__(self, vehicle=Vehicle(), tractor_suspension="balanced", trailer_suspension="balanced",
+                 failure=None, tire=TireParams(), wheel=Wheel()):
+        self.vehicle = vehicle
+        self.spec, self.model = build_model(vehicle, wheel=wheel, tire=tire)
+        m = self.model
+        self.data = mujoco.MjData(m)
+        layout = vehicle_layout(tractor_suspension, trailer_suspension)
+        if failure is not None:
+            layout = with_failure(layout, *failure)
+        self.net = Network(layout)
+        self.loads = static_loads(vehicle)
+        net = self.net
+        heights = [TRACTOR_AIRSPRING.design_height if n.startswith("tractor") else TRAILER_AIRSPRING.design_height
+                   for n in net.spring_names]
+        pressures = [self.loads.airspring_pressure["tractor" if n.startswith("tractor") else "trailer"]
+                     for n in net.spring_names]
+        net.initialize(heights, pressures)
+        t, r = vehicle.tractor, vehicle.trailer
+        vi, vf = [0] * C.N_IHDR, []
+        # axles
+        axle_i, axle_f = [], []
+        for name in AXLES:
+            jb, jr = m.joint(f"{name}_bounce"), m.joint(f"{name}_roll")
+            air = name != "tractor_a0"
+            unit = name.split("_")[0]
+            sl = net.spring_index(f"{name}_left") if air else 0
+            sr = net.spring_index(f"{name}_right") if air else 0
+            axle_i += [int(jb.qposadr[0]), int(jb.dofadr[0]), int(jr.qposadr[0]), int(jr.dofadr[0]), int(air),
+                       sl, sr, 0]
+            if unit == "tractor" and not air:
+                axle_f += [0.5 * t.steer_spring_spacing, 0.5 * t.steer_damper_spacing, t.steer_damping,
+                           t.steer_spring_rate, 0.5 * self.loads.suspension[name], 1.0, 0.0, 0.0]
+            elif unit == "tractor":
+                axle_f += [0.5 * t.airspring_spacing, 0.5 * t.drive_damper_spacing, t.drive_damping, 0.0, 0.0,
+                           t.airspring_motion_ratio, TRACTOR_AIRSPRING.design_height, 0.0]
+            else:
+                axle_f += [0.5 * r.airspring_spacing, 0.5 * r.damper_spacing, r.damping, 0.0, 0.0,
+                           r.airspring_motion_ratio, TRAILER_AIRSPRING.design_height, 0.0]
+        # wheels: body, root, dofs of the chain from the root to the wheel
+        wheel_i, wheel_f = [], []
+        self.wheels = wheel_names(m)
+        for wname in self.wheels:
+            b = m.body(wname).id
+            chain = []
+            k = b
+            while k > 0:
+                chain += list(range(m.body_dofadr[k], m.body_dofadr[k] + m.body_dofnum[k]))
+                k = m.body_parentid[k]
+            if len(chain) > C.MAX_CHAIN:
+                raise RuntimeError(f"wheel {wname}: {len(chain)} dofs in its chain, more than {C.MAX_CHAIN}")
+            wheel_i += [b, int(m.body_rootid[b]), len(chain)] + sorted(chain) + [0] * (C.MAX_CHAIN - len(chain))
+            wheel_f += [tire.radius, tire.vertical_stiffness, tire.vertical_damping, ROLLING_RESISTANCE]
+        # valves: the unit's two air axles and the side sensed
+        valve_i = []
+        for vname in net.valve_names:
+            unit, side = vname.split("_")
+            axles = (1, 2) if unit == "tractor" else (3, 4)
+            valve_i += [axles[0], axles[1], 1 if side == "left" else -1]
+        vi[C.I_NAXLE], vi[C.I_NWHEEL] = len(AXLES), len(self.wheels)
+        vi[C.I_NV], vi[C.I_NQ], vi[C.I_NBODY] = m.nv, m.nq, m.nbody
+        vi[C.I_NSPR], vi[C.I_NVLV] = len(net.spring_names), len(net.valve_names)
+        vi[C.I_AXLE] = len(vi)
+        vi += axle_i
+        vi[C.I_WHEEL] = len(vi)
+        vi += wheel_i
+        vi[C.I_VALVE] = len(vi)
+        vi += valve_i
+        vi[C.I_FAXLE] = 0
+        vf += axle_f
+        vi[C.I_FWHEEL] = len(vf)
+        vf += wheel_f
+        vi[C.I_FTIRE] = len(vf)
+        vf += tire.vector()
+        self.vi = np.array(vi, np.int64)
+        self.vf = np.array(vf, np.float64)
+        ns, nv = len(net.spring_names), len(net.valve_names)
+        self.out = np.zeros(C.O_FZ + 3 * len(self.wheels) + 3 * ns + nv + 2 * len(self.wheels))
+        lay = native.mjdata_layout(m, self.data, MJDATA_FIELDS)
+        ctx = np.zeros(C.N_CTX, np.int64)
+        for k, f in zip((C.X_QPOS, C.X_QVEL, C.X_QFRC, C.X_XPOS, C.X_XMAT, C.X_CDOF, C.X_SCOM, C.X_CVEL),
+                        MJDATA_FIELDS):
+            ctx[k] = lay[f]
+        ctx[C.X_TIME] = lay["time"]
+        ctx[C.X_SPAN] = max(lay.values()) + 1
+        ip, fp, st, wk = net.arrays
+        for k, kn, a in ((C.X_IP, C.X_IPN, ip), (C.X_FP, C.X_FPN, fp), (C.X_ST, C.X_STN, st), (C.X_WK, C.X_WKN, wk),
+                         (C.X_VI, C.X_VIN, self.vi), (C.X_VF, C.X_VFN, self.vf), (C.X_OUT, C.X_OUTN, self.out)):
+            ctx[k] = a.ctypes.data
+            ctx[kn] = a.size
+        self.ctx = ctx
+        native.register(self, self.data, ctx)
+        native.install_passive(C.vehicle_passive)
+
+    @property
+    def status(self):
+        return int(self.out[C.O_STATUS])
+
+    def tire_loads(self):
+        """Vertical tire force per wheel (N), from the last callback."""
+        return self.out[C.O_FZ:C.O_FZ + 3 * len(self.wheels):3].copy()
+
+    def axle_loads(self):
+        fz = self.tire_loads()
+        return {a: float(sum(f for w, f in zip(self.wheels, fz) if w.startswith(a + "_"))) for a in AXLES}
