@@ -14,14 +14,13 @@ differentiation), so heading and curvature are exact at the samples.
   path has a curvature step at the entry; an optional clothoid of length L_c (default 0, as the seed) ramps the
   curvature linearly instead.
 """
-import math
 from dataclasses import dataclass
 
-import numba as nb
 import numpy as np
 
 from pneumatics.units import FT, MPH
 from pneumatics.validate import require_nonnegative, require_positive, require_range
+from vehicle.driver import project  # noqa: F401  (re-exported: the path projection the driver uses)
 
 LANE_WIDTH = 12 * FT          # 3.66 m
 LANE_CHANGE_FREQ = 0.4        # Hz, ISO 14791 single lane change
@@ -108,23 +107,3 @@ def seed_cornering(chapter):
     if chapter == 7:
         return 30 * MPH, steady_cornering(263 * FT, 1650 * FT, "left")
     raise ValueError(f"chapter = {chapter!r} is not known: valid values are [6, 7]")
-
-
-@nb.njit(cache=True)
-def project(px, py, ppsi, ds, x, y, hint):
-    """Nearest path sample to (x, y), searched locally around index `hint` (the driver's previous one), and the
-    signed lateral error (m, + = the point is left of the path). Returns (index, arc length, lateral error)."""
-    n = px.shape[0]
-    k = min(max(hint, 0), n - 1)
-    d = (px[k] - x) ** 2 + (py[k] - y) ** 2
-    while k + 1 < n and (px[k + 1] - x) ** 2 + (py[k + 1] - y) ** 2 < d:
-        k += 1
-        d = (px[k] - x) ** 2 + (py[k] - y) ** 2
-    while k > 0 and (px[k - 1] - x) ** 2 + (py[k - 1] - y) ** 2 < d:
-        k -= 1
-        d = (px[k] - x) ** 2 + (py[k] - y) ** 2
-    c = math.cos(ppsi[k])
-    s = math.sin(ppsi[k])
-    along = (x - px[k]) * c + (y - py[k]) * s
-    lateral = -(x - px[k]) * s + (y - py[k]) * c
-    return k, k * ds + along, lateral

@@ -61,3 +61,27 @@ def test_checkpoint_restore_is_bit_identical():
     sim.out[:] = saved[2]
     mujoco.mj_step(m, d, 700)
     assert all(np.array_equal(x, y) for x, y in zip(a, (d.qpos, d.qvel, sim.net.st, sim.out)))
+
+
+def test_steady_cornering_follows_the_path_at_v2_over_r():
+    """Seed chapter 6 set-up: 28 mph on R = 262.5 ft, left. After the transient the front axle is within 0.3 m
+    of the path and the lateral acceleration (v r in steady state) is v^2/R within 3 %."""
+    from maneuvers.paths import steady_cornering
+    from pneumatics.units import FT, MPH
+    R, v = 262.5 * FT, 28 * MPH
+    sim = VehicleSim(path=steady_cornering(R, 60.0, "left"), speed=v)
+    sim.set_speed(v)
+    m, d = sim.model, sim.data
+    mujoco.mj_step(m, d, 35000)
+    errs, ays, speeds = [], [], []
+    for _ in range(50):
+        mujoco.mj_step(m, d, 100)
+        speed = np.hypot(d.qvel[0], d.qvel[1])
+        errs.append(sim.driver_state()[3])
+        ays.append(speed * d.qvel[5])
+        speeds.append(speed)
+    assert sim.status == 0
+    assert np.max(np.abs(errs)) <= 0.3
+    assert np.mean(speeds) == pytest.approx(v, rel=0.01)
+    assert np.mean(ays) == pytest.approx(np.mean(speeds) ** 2 / R, rel=0.03)
+    assert roll_deg(d) < -0.1          # a left turn rolls the tractor to the right (ISO 8855: negative)

@@ -24,6 +24,7 @@ from numba import types
 
 from pneumatics import solver as S
 
+from . import driver as D
 from . import native
 from .tire import tire_forces
 
@@ -33,12 +34,17 @@ RELAX = (0.3, 0.6)        # m, longitudinal / lateral relaxation lengths (assume
 
 # context words
 (X_QPOS, X_QVEL, X_QFRC, X_XPOS, X_XMAT, X_CDOF, X_SCOM, X_CVEL, X_TIME, X_SPAN, X_IP, X_IPN, X_FP, X_FPN, X_ST, X_STN,
- X_WK, X_WKN, X_VI, X_VIN, X_VF, X_VFN, X_OUT, X_OUTN) = range(24)
-N_CTX = 24
+ X_WK, X_WKN, X_VI, X_VIN, X_VF, X_VFN, X_OUT, X_OUTN, X_PX, X_PY, X_PPSI, X_PN) = range(28)
+N_CTX = 28
 # vi header
 # vi header: counts, then offsets of the int tables (in vi) and of the float tables (in vf)
-I_NAXLE, I_NWHEEL, I_NV, I_NQ, I_NBODY, I_NSPR, I_NVLV, I_AXLE, I_WHEEL, I_VALVE, I_FAXLE, I_FWHEEL, I_FTIRE = range(13)
-N_IHDR = 13
+(I_NAXLE, I_NWHEEL, I_NV, I_NQ, I_NBODY, I_NSPR, I_NVLV, I_AXLE, I_WHEEL, I_VALVE, I_FAXLE, I_FWHEEL, I_FTIRE,
+ I_DRV, I_FDRV) = range(15)
+N_IHDR = 15
+# driver block in vi: enabled, tractor body, steer dof left, right, steer qpos left, right, n drive wheels, their
+# spin dofs
+# driver block in vf: wheelbase, target speed, path ds, wheel radius, total mass
+N_DRV_STATE = 5     # out: steer command, speed-error integral, path hint, front-axle path error, its integral
 AXLE_I = 8          # qadr_b, dadr_b, qadr_r, dadr_r, kind (0 leaf, 1 air), spring_left, spring_right, unused
 WHEEL_I = 3 + MAX_CHAIN   # body, root body, n_chain, chain dofs
 VALVE_I = 3         # axle a, axle b, side (+1 left, -1 right)
@@ -229,3 +235,50 @@ def vehicle_passive(m, d):
             cd = 6 * j
             qfrc[j] += cdof[cd] * mx + cdof[cd + 1] * my + cdof[cd + 2] * mz + cdof[cd + 3] * Fx \
                 + cdof[cd + 4] * Fy + cdof[cd + 5] * Fz
+    # --- driver: steering and speed
+    di = vi[I_DRV]
+    if vi[di] == 1:
+        df = vi[I_FDRV]
+        o_drv = o_slip + 2 * nw
+        tb = vi[di + 1]
+        ox = xpos[3 * tb]
+        oy = xpos[3 * tb + 1]
+        oz = xpos[3 * tb + 2]
+        hx = xmat[9 * tb]
+        hy = xmat[9 * tb + 3]
+        heading = np.arctan2(hy, hx)
+        root = tb
+        cv = 6 * tb
+        rx = ox - scom[3 * root]
+        ry = oy - scom[3 * root + 1]
+        rz = oz - scom[3 * root + 2]
+        vx = cvel[cv + 3] + cvel[cv + 1] * rz - cvel[cv + 2] * ry
+        vy = cvel[cv + 4] + cvel[cv + 2] * rx - cvel[cv] * rz
+        speed = (vx * hx + vy * hy) / np.hypot(hx, hy)
+        if dt > 0.0 and out[O_STATUS] == 0.0:
+            px = native.as_array(ctx[X_PX], ctx[X_PN], np.float64)
+            py = native.as_array(ctx[X_PY], ctx[X_PN], np.float64)
+            pp = native.as_array(ctx[X_PPSI], ctx[X_PN], np.float64)
+            wb = vf[df]
+            c = np.cos(heading)
+            sn = np.sin(heading)
+            delta, k, e = D.pure_pursuit(px, py, pp, vf[df + 2], ox, oy, ox - wb * c, oy - wb * sn, heading,
+                                         speed, wb, int(out[o_drv + 2]))
+            out[o_drv + 4] += e * dt
+            delta -= D.PATH_KI * out[o_drv + 4]      # integral trim of the front-axle offset pure pursuit leaves
+            step = D.STEER_RATE * dt
+            out[o_drv] += min(max(delta - out[o_drv], -step), step)
+            out[o_drv + 1] += (vf[df + 1] - speed) * dt
+            out[o_drv + 2] = k
+            out[o_drv + 3] = e
+        for side in range(2):
+            j = vi[di + 2 + side]
+            qfrc[j] += D.STEER_K * (out[o_drv] - qpos[vi[di + 4 + side]]) - D.STEER_C * qvel[j]
+        m_tot = vf[df + 4]
+        r_w = vf[df + 3]
+        torque = m_tot * r_w * (D.SPEED_KP * (vf[df + 1] - speed) + D.SPEED_KI * out[o_drv + 1])
+        lim = D.TRACTION * 9.80665 * m_tot * r_w
+        torque = min(max(torque, -lim), lim)
+        n_drive = vi[di + 6]
+        for q in range(n_drive):
+            qfrc[vi[di + 7 + q]] += torque / n_drive

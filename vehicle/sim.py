@@ -25,7 +25,9 @@ MJDATA_FIELDS = ("qpos", "qvel", "qfrc_passive", "xpos", "xmat", "cdof", "subtre
 
 class VehicleSim:
     def __init__(self, vehicle=Vehicle(), tractor_suspension="balanced", trailer_suspension="balanced",
-                 failure=None, tire=TireParams(), wheel=Wheel()):
+                 failure=None, tire=TireParams(), wheel=Wheel(), path=None, speed=None):
+        """path (maneuvers.paths.Path) and speed (m/s): the driver follows the path at that speed; without a path
+        no steering or drive torque is applied."""
         self.vehicle = vehicle
         self.spec, self.model = build_model(vehicle, wheel=wheel, tire=tire)
         m = self.model
@@ -91,16 +93,32 @@ class VehicleSim:
         vi += wheel_i
         vi[C.I_VALVE] = len(vi)
         vi += valve_i
+        # driver
+        vi[C.I_DRV] = len(vi)
+        drive = [w for w in self.wheels if w.startswith(("tractor_a1", "tractor_a2"))]
+        vi += [1 if path is not None else 0, m.body("tractor").id,
+               int(m.joint("tractor_a0_left_steer").dofadr[0]), int(m.joint("tractor_a0_right_steer").dofadr[0]),
+               int(m.joint("tractor_a0_left_steer").qposadr[0]), int(m.joint("tractor_a0_right_steer").qposadr[0]),
+               len(drive)] + [int(m.joint(w.replace("_wheel", "_spin")).dofadr[0]) for w in drive]
         vi[C.I_FAXLE] = 0
         vf += axle_f
         vi[C.I_FWHEEL] = len(vf)
         vf += wheel_f
         vi[C.I_FTIRE] = len(vf)
         vf += tire.vector()
+        vi[C.I_FDRV] = len(vf)
+        wb = 0.5 * (t.axle_x[1] + t.axle_x[2])
+        vf += [wb, 0.0 if speed is None else float(speed), path.ds if path is not None else 1.0, tire.radius,
+               float(m.body_mass.sum())]
+        if path is None:
+            self.path_xy = (np.zeros(1), np.zeros(1), np.zeros(1))
+        else:
+            self.path_xy = (np.ascontiguousarray(path.x), np.ascontiguousarray(path.y),
+                            np.ascontiguousarray(path.psi))
         self.vi = np.array(vi, np.int64)
         self.vf = np.array(vf, np.float64)
         ns, nv = len(net.spring_names), len(net.valve_names)
-        self.out = np.zeros(C.O_FZ + 3 * len(self.wheels) + 3 * ns + nv + 2 * len(self.wheels))
+        self.out = np.zeros(C.O_FZ + 3 * len(self.wheels) + 3 * ns + nv + 2 * len(self.wheels) + C.N_DRV_STATE)
         lay = native.mjdata_layout(m, self.data, MJDATA_FIELDS)
         ctx = np.zeros(C.N_CTX, np.int64)
         for k, f in zip((C.X_QPOS, C.X_QVEL, C.X_QFRC, C.X_XPOS, C.X_XMAT, C.X_CDOF, C.X_SCOM, C.X_CVEL),
@@ -113,6 +131,8 @@ class VehicleSim:
                          (C.X_VI, C.X_VIN, self.vi), (C.X_VF, C.X_VFN, self.vf), (C.X_OUT, C.X_OUTN, self.out)):
             ctx[k] = a.ctypes.data
             ctx[kn] = a.size
+        ctx[C.X_PX], ctx[C.X_PY], ctx[C.X_PPSI] = (a.ctypes.data for a in self.path_xy)
+        ctx[C.X_PN] = self.path_xy[0].size
         self.ctx = ctx
         native.register(self, self.data, ctx)
         native.install_passive(C.vehicle_passive)
@@ -128,3 +148,15 @@ class VehicleSim:
     def axle_loads(self):
         fz = self.tire_loads()
         return {a: float(sum(f for w, f in zip(self.wheels, fz) if w.startswith(a + "_"))) for a in AXLES}
+
+    def driver_state(self):
+        """(steer command rad, speed-error integral, path index, front-axle path error m, its integral)."""
+        return tuple(self.out[-C.N_DRV_STATE:])
+
+    def set_speed(self, speed):
+        """Start moving at `speed` (m/s): body velocity along the tractor heading, wheels rolling."""
+        m, d = self.model, self.data
+        d.qvel[0] = speed
+        r = self.vf[self.vi[C.I_FDRV] + 3]
+        for w in self.wheels:
+            d.qvel[m.joint(w.replace("_wheel", "_spin")).dofadr[0]] = speed / r
