@@ -133,7 +133,14 @@ def run_bench(name, out, airspring_kw=None):
 def build_parser():
     p = _Parser(prog="semiroll", description="Roll dynamics of tractor-semitrailers on air suspension: pneumatic "
                                              "component benches (seed chapter 4) and the vehicle model.")
-    sub = p.add_subparsers(dest="command", required=True, metavar="{bench,model}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="{run,bench,model}")
+    rn = sub.add_parser("run", help="simulate a maneuver (default: 35-mph lane change, full load, BA/BA)",
+                        description="Simulate a scenario and write trace.parquet, summary.json and the resolved "
+                                    "scenario.toml into --out.")
+    rn.add_argument("scenario", nargs="?", help="scenario TOML file (see scenarios/); default: a lane change")
+    rn.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                    help="override a scenario field (repeatable), e.g. --set vehicle.load=half")
+    rn.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing)")
     mdl = sub.add_parser("model", help="write the assembled tractor-semitrailer MJCF (opens in MuJoCo's viewer)",
                          description="Assemble the tractor-semitrailer from mjcf/ and the parameter set and write "
                                      "it as one MJCF file.")
@@ -157,6 +164,21 @@ def build_parser():
     return p
 
 
+def _run_command(parser, args):
+    from maneuvers.run import run
+    from maneuvers.scenario import ScenarioError, load, resolve
+    try:
+        sc = load(args.scenario, args.set) if args.scenario else resolve(None, args.set)
+    except ScenarioError as e:
+        parser.error(str(e))
+    summary = run(sc, args.out)
+    print(f"run: {summary['status']}; {summary['simulated_s']:.1f} s simulated in {summary['wall_s']:.1f} s "
+          f"({summary['realtime_factor']:.0f}x real time); peak roll tractor "
+          f"{summary['peak_roll_deg']['tractor']:.2f} deg, trailer {summary['peak_roll_deg']['trailer']:.2f} deg; "
+          f"wrote {args.out}/trace.parquet, summary.json, scenario.toml")
+    return 0 if summary["status"] == "ok" else 1
+
+
 def write_model(load, path):
     from vehicle.model import build_spec, write_xml
     from vehicle.parameters import Payload, Vehicle
@@ -166,6 +188,8 @@ def write_model(load, path):
 def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command == "run":
+        return _run_command(parser, args)
     if args.command == "model":
         try:
             print(f"model: wrote {write_model(args.load, args.out)}")

@@ -160,3 +160,8 @@ class VehicleSim:
         r = self.vf[self.vi[C.I_FDRV] + 3]
         for w in self.wheels:
             d.qvel[m.joint(w.replace("_wheel", "_spin")).dofadr[0]] = speed / r
+
+    def spring_heights(self):
+        """Airspring heights (m) the callback last used, in the network's spring order."""
+        o = C.O_FZ + 3 * len(self.wheels)
+        return self.out[o:o + len(self.net.spring_names)].copy()

@@ -1,0 +1,195 @@
+"""Run one scenario: build the coupled vehicle, step it natively in segments, record the trace, write the results.
+
+Outputs in DIR: trace.parquet (zstd, float32 except time), summary.json, scenario.toml (the resolved scenario;
+re-running it reproduces the trace bit for bit). Sign conventions (ISO 8855): x forward, y left, z up; roll +
+= left side up; lateral acceleration + = to the left; LTR = (sum Fz right - sum Fz left)/(sum Fz) per unit;
+valve flow + = into the airsprings; pressures absolute.
+"""
+import json
+import math
+import time
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from pneumatics.units import FT, G0, MPH
+from vehicle.parameters import Payload, Vehicle
+from vehicle.sim import AXLES, VehicleSim
+
+from .paths import lane_change, steady_cornering
+from .scenario import dumps
+
+ROLLOVER_DEG = 20.0       # a unit rolled beyond this has rolled over: the run stops
+
+
+def build(sc):
+    v, mv, fl = sc["vehicle"], sc["maneuver"], sc["failure"]
+    payload = Payload(mass=v["payload_kg"], lateral_offset=v["payload_offset_m"]) if v["load"] == "custom" else \
+        Payload(mass=Payload.named(v["load"]).mass, lateral_offset=v["payload_offset_m"])
+    speed = mv["speed_mph"] * MPH
+    if mv["kind"] == "lane_change":
+        path = lane_change(speed, mv["offset_m"], mv["transition_m"] or None, lead_in=mv["lead_in_m"],
+                           lead_out=speed * mv["duration_s"])
+    else:
+        path = steady_cornering(mv["radius_ft"] * FT, mv["straight_ft"] * FT, mv["direction"], mv["clothoid_m"],
+                                arc_angle=max(2 * np.pi, speed * mv["duration_s"] / (mv["radius_ft"] * FT)))
+    failure = None
+    if fl["kind"] != "none":
+        where = f"{fl['unit']}_{fl['side']}" if fl["kind"] != "leak" else (fl["where"] or
+                                                                          f"{fl['unit']}_a1_{fl['side']}")
+        failure = (fl["kind"], where, fl["size"] or None)
+    sim = VehicleSim(Vehicle(payload=payload), v["tractor_suspension"], v["trailer_suspension"], failure=failure,
+                     path=path, speed=speed)
+    sim.set_speed(speed)
+    return sim, path, speed
+
+
+def _roll_pitch(xmat):
+    R = xmat.reshape(3, 3)
+    return math.atan2(R[2, 1], R[2, 2]), math.asin(max(-1.0, min(1.0, -R[2, 0])))
+
+
+def run(sc, out_dir, progress=True):
+    """Simulate scenario `sc` (resolved); write the results into out_dir; return the summary dict."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    sim, path, speed = build(sc)
+    m, d = sim.model, sim.data
+    net = sim.net
+    dt = m.opt.timestep
+    every = max(1, int(round(1.0 / (sc["output"]["trace_hz"] * dt))))
+    n_samples = int(round(sc["maneuver"]["duration_s"] / (every * dt)))
+    units = {"tractor": m.body("tractor").id, "trailer": m.body("trailer_body").id}
+    yaw_q = m.joint("fifth_wheel_yaw").qposadr[0]
+    wheel_side = [(w.split("_a")[0], w.split("_")[2]) for w in sim.wheels]
+    cols = {k: [] for k in ("time_s", "speed_mps", "steer_deg", "path_error_m", "articulation_deg",
+                            "air_supplied_kg", "air_exhausted_kg")}
+    for u in units:
+        for q in ("roll_deg", "roll_rate_dps", "pitch_deg", "ay_g"):
+            cols[f"{u}_{q}"] = []
+        cols[f"ltr_{u}"] = []
+    for s in net.spring_names:
+        for q in ("pressure_pa", "force_n", "height_m"):
+            cols[f"airspring_{s}_{q}"] = []
+    for vname in net.valve_names:
+        cols[f"valve_{vname}_mdot_kgps"] = []
+    for a in AXLES:
+        for side in ("left", "right"):
+            cols[f"fz_{a}_{side}_n"] = []
+    vel6 = np.zeros(6)
+    prev = {}
+    status = "ok"
+    bar = None
+    if progress and sc["maneuver"]["duration_s"] > 3.0:
+        from tqdm import tqdm
+        bar = tqdm(total=n_samples, unit="sample", desc="semiroll run", leave=False)
+    mujoco.mj_forward(m, d)        # kinematics and velocities of the initial state for the first sample
+    wall0 = time.perf_counter()
+    for k in range(n_samples + 1):
+        if k:
+            mujoco.mj_step(m, d, every)
+        if sim.status:
+            status = f"pneumatic solver stopped at t = {d.time:.3f} s (status {sim.status})"
+            break
+        if not np.all(np.isfinite(d.qpos)):
+            status = f"non-finite vehicle state at t = {d.time:.3f} s"
+            break
+        fz = sim.tire_loads()
+        cols["time_s"].append(d.time)
+        drv = sim.driver_state()
+        cols["steer_deg"].append(math.degrees(drv[0]))
+        cols["path_error_m"].append(drv[3])
+        cols["articulation_deg"].append(math.degrees(d.qpos[yaw_q]))
+        cols["air_supplied_kg"].append(float(net.valve_supplied.sum()))
+        cols["air_exhausted_kg"].append(float(net.valve_exhausted.sum()))
+        for u, b in units.items():
+            roll, pitch = _roll_pitch(d.xmat[b])
+            mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, b, vel6, 0)
+            heading = math.atan2(d.xmat[b][3], d.xmat[b][0])
+            lat = np.array([-math.sin(heading), math.cos(heading), 0.0])
+            v_lin = vel6[3:].copy()
+            if u == "tractor":
+                cols["speed_mps"].append(float(v_lin @ np.array([math.cos(heading), math.sin(heading), 0.0])))
+            p = prev.get(u)
+            ay = 0.0 if p is None else float((v_lin - p[0]) @ lat / (d.time - p[2])) / G0
+            rr = 0.0 if p is None else math.degrees(roll - p[1]) / (d.time - p[2])
+            prev[u] = (v_lin, roll, d.time)
+            cols[f"{u}_roll_deg"].append(math.degrees(roll))
+            cols[f"{u}_roll_rate_dps"].append(rr)
+            cols[f"{u}_pitch_deg"].append(math.degrees(pitch))
+            cols[f"{u}_ay_g"].append(ay)
+            left = sum(f for f, (unit, side) in zip(fz, wheel_side) if unit == u and side == "left")
+            right = sum(f for f, (unit, side) in zip(fz, wheel_side) if unit == u and side == "right")
+            cols[f"ltr_{u}"].append((right - left) / max(right + left, 1e-9))
+        for i, s in enumerate(net.spring_names):
+            cols[f"airspring_{s}_pressure_pa"].append(net.spring_pressures[i])
+            cols[f"airspring_{s}_force_n"].append(net.forces[i])
+            cols[f"airspring_{s}_height_m"].append(sim.spring_heights()[i])
+        for j, vname in enumerate(net.valve_names):
+            cols[f"valve_{vname}_mdot_kgps"].append(net.valve_flows[j])
+        for a in AXLES:
+            for side in ("left", "right"):
+                cols[f"fz_{a}_{side}_n"].append(
+                    sum(f for f, w in zip(fz, sim.wheels) if w.startswith(a + "_" + side)))
+        if bar is not None:
+            bar.update(1)
+        if abs(cols["tractor_roll_deg"][-1]) > ROLLOVER_DEG or abs(cols["trailer_roll_deg"][-1]) > ROLLOVER_DEG:
+            status = f"rollover at t = {d.time:.3f} s"
+            break
+    if bar is not None:
+        bar.close()
+    wall = time.perf_counter() - wall0
+    trace = {k: np.asarray(v, np.float64) for k, v in cols.items()}
+    n = min(len(v) for v in trace.values())
+    trace = {k: v[:n] for k, v in trace.items()}
+    summary = _summary(sc, trace, status, wall)
+    _write_trace(out / "trace.parquet", trace)
+    _atomic_write(out / "summary.json", json.dumps(summary, indent=1))
+    _atomic_write(out / "scenario.toml", dumps(sc))
+    return summary
+
+
+def _summary(sc, tr, status, wall):
+    t = tr["time_s"]
+    sim_s = float(t[-1]) if t.size else 0.0
+    s = {"status": status, "simulated_s": sim_s, "wall_s": wall, "realtime_factor": sim_s / wall if wall else 0.0}
+    s["peak_roll_deg"] = {u: float(np.max(np.abs(tr[f"{u}_roll_deg"]))) for u in ("tractor", "trailer")}
+    s["p2p_roll_deg"] = {u: float(np.ptp(tr[f"{u}_roll_deg"])) for u in ("tractor", "trailer")}
+    if sc["maneuver"]["kind"] == "steady_cornering":
+        tail = t >= 0.8 * sim_s
+        s["steady_roll_deg"] = {u: float(np.mean(tr[f"{u}_roll_deg"][tail])) for u in ("tractor", "trailer")}
+        s["steady_ay_g"] = {u: float(np.mean(tr[f"{u}_ay_g"][tail])) for u in ("tractor", "trailer")}
+    s["peak_abs_ltr"] = {u: float(np.max(np.abs(tr[f"ltr_{u}"]))) for u in ("tractor", "trailer")}
+    s["min_axle_side_load_n"] = float(min(np.min(v) for k, v in tr.items() if k.startswith("fz_")))
+    s["max_path_error_m"] = float(np.max(np.abs(tr["path_error_m"])))
+    s["air_supplied_kg"] = float(tr["air_supplied_kg"][-1])
+    s["air_exhausted_kg"] = float(tr["air_exhausted_kg"][-1])
+    return s
+
+
+UNITS = {"_s": "s", "_mps": "m/s", "_deg": "deg", "_dps": "deg/s", "_g": "g (9.80665 m/s^2)", "_m": "m",
+         "_pa": "Pa absolute", "_n": "N", "_kgps": "kg/s (+ into the airsprings)", "_kg": "kg"}
+
+
+def _write_trace(path, trace):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    fields, arrays = [], []
+    for k, v in trace.items():
+        unit = next((u for suf, u in UNITS.items() if k.endswith(suf)), "-")
+        dtype = pa.float64() if k == "time_s" else pa.float32()
+        fields.append(pa.field(k, dtype, metadata={"unit": unit}))
+        arrays.append(pa.array(v, type=dtype))
+    table = pa.Table.from_arrays(arrays, schema=pa.schema(fields, metadata={
+        "conventions": "ISO 8855: x forward, y left, z up; roll + = left side up; ay + = left; "
+                       "LTR = (Fz right - Fz left)/(Fz right + Fz left)"}))
+    tmp = path.with_suffix(".parquet.tmp")
+    pq.write_table(table, tmp, compression="zstd", use_dictionary=False, use_byte_stream_split=True)
+    tmp.replace(path)
+
+
+def _atomic_write(path, text):
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(text)
+    tmp.replace(path)

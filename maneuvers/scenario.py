@@ -1,0 +1,118 @@
+"""Scenario files (TOML): what to simulate, validated field by field against a schema of defaults and ranges.
+
+    [vehicle]   tractor_suspension = "oe" | "balanced";  trailer_suspension = "oe" | "balanced"
+                load = "empty" | "half" | "full"  (or payload_kg = number);  payload_offset_m (+ = left)
+    [maneuver]  kind = "lane_change" | "steady_cornering";  speed_mph;  duration_s
+                lane_change: offset_m (3.66), transition_m (0 = v / 0.4 Hz), lead_in_m
+                steady_cornering: radius_ft, straight_ft, direction = "left" | "right", clothoid_m
+    [failure]   kind = "none" | "blocked_valve" | "bent_rod" | "leak";  unit = "tractor" | "trailer";
+                side = "left" | "right";  where = node name for a leak ("" = the side's front airspring);
+                size (m or m^2, 0 = the seed's default)
+    [output]    trace_hz
+
+Unknown keys, wrong types and values out of range raise ScenarioError naming the field, the value and what is
+allowed. `resolve` returns the complete scenario (every default filled in), which `dumps` writes back as TOML.
+"""
+import math
+import tomllib
+
+CHOICES = {
+    "vehicle.tractor_suspension": ("oe", "balanced"),
+    "vehicle.trailer_suspension": ("oe", "balanced"),
+    "vehicle.load": ("empty", "half", "full", "custom"),
+    "maneuver.kind": ("lane_change", "steady_cornering"),
+    "maneuver.direction": ("left", "right"),
+    "failure.kind": ("none", "blocked_valve", "bent_rod", "leak"),
+    "failure.unit": ("tractor", "trailer"),
+    "failure.side": ("left", "right"),
+}
+# field: (default, (lo, hi)) for numbers; (default, None) for strings
+SCHEMA = {
+    "vehicle": {"tractor_suspension": ("balanced", None), "trailer_suspension": ("balanced", None),
+                "load": ("full", None), "payload_kg": (-1.0, (-1.0, 30000.0)),
+                "payload_offset_m": (0.0, (-1.0, 1.0))},
+    "maneuver": {"kind": ("lane_change", None), "speed_mph": (35.0, (5.0, 70.0)), "duration_s": (20.0, (1.0, 600.0)),
+                 "offset_m": (3.66, (-10.0, 10.0)), "transition_m": (0.0, (0.0, 500.0)),
+                 "lead_in_m": (60.0, (10.0, 2000.0)),
+                 "radius_ft": (262.5, (50.0, 5000.0)), "straight_ft": (200.0, (0.0, 10000.0)),
+                 "direction": ("left", None), "clothoid_m": (0.0, (0.0, 500.0))},
+    "failure": {"kind": ("none", None), "unit": ("tractor", None), "side": ("right", None), "where": ("", None),
+                "size": (0.0, (0.0, 0.1))},
+    "output": {"trace_hz": (100.0, (10.0, 1000.0))},
+}
+
+
+class ScenarioError(ValueError):
+    pass
+
+
+def _check(section, key, value):
+    field = f"{section}.{key}"
+    default, rng = SCHEMA[section][key]
+    if isinstance(default, str):
+        if not isinstance(value, str):
+            raise ScenarioError(f"{field} = {value!r} must be a string")
+        if field in CHOICES and value not in CHOICES[field]:
+            raise ScenarioError(f"{field} = {value!r} is not allowed: valid values are {list(CHOICES[field])}")
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ScenarioError(f"{field} = {value!r} must be a number")
+    value = float(value)
+    lo, hi = rng
+    if not (math.isfinite(value) and lo <= value <= hi):
+        raise ScenarioError(f"{field} = {value:g} is out of range: valid range is [{lo:g}, {hi:g}]")
+    return value
+
+
+def resolve(data=None, overrides=()):
+    """Complete, validated scenario from a parsed TOML dict and "section.key=value" overrides."""
+    data = {k: dict(v) for k, v in (data or {}).items()}
+    for item in overrides:
+        if "=" not in item or "." not in item.split("=", 1)[0]:
+            raise ScenarioError(f"--set {item!r} must look like section.key=value")
+        path, raw = item.split("=", 1)
+        section, key = path.split(".", 1)
+        try:
+            value = tomllib.loads(f"v = {raw}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = raw
+        data.setdefault(section, {})[key] = value
+    out = {}
+    for section, fields in data.items():
+        if section not in SCHEMA:
+            raise ScenarioError(f"[{section}] is not a scenario section: valid sections are {list(SCHEMA)}")
+        if not isinstance(fields, dict):
+            raise ScenarioError(f"[{section}] must be a table")
+        for key in fields:
+            if key not in SCHEMA[section]:
+                raise ScenarioError(f"{section}.{key} is not a known field: valid fields are {list(SCHEMA[section])}")
+    for section, fields in SCHEMA.items():
+        out[section] = {k: _check(section, k, data.get(section, {}).get(k, d)) for k, (d, _) in fields.items()}
+    v = out["vehicle"]
+    if v["payload_kg"] >= 0.0:
+        v["load"] = "custom"
+    elif v["load"] == "custom":
+        raise ScenarioError("vehicle.load = 'custom' needs vehicle.payload_kg (kg, 0..30000)")
+    return out
+
+
+def load(path, overrides=()):
+    try:
+        with open(path, "rb") as f:
+            data = tomllib.load(f)
+    except FileNotFoundError:
+        raise ScenarioError(f"scenario file {str(path)!r} does not exist") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ScenarioError(f"scenario file {str(path)!r} is not valid TOML: {e}") from None
+    return resolve(data, overrides)
+
+
+def dumps(scenario):
+    """TOML text of a resolved scenario (flat tables of strings and numbers; floats written exactly)."""
+    lines = []
+    for section, fields in scenario.items():
+        lines.append(f"[{section}]")
+        for key, value in fields.items():
+            lines.append(f'{key} = "{value}"' if isinstance(value, str) else f"{key} = {value!r}")
+        lines.append("")
+    return "\n".join(lines)

@@ -1,0 +1,49 @@
+"""`semiroll run`: scenario validation, output files, reproducibility from the resolved scenario."""
+import json
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from maneuvers.cli import main
+from maneuvers.run import run
+from maneuvers.scenario import ScenarioError, load, resolve
+
+
+def test_bad_scenarios_name_the_field(tmp_path):
+    with pytest.raises(ScenarioError, match=r"vehicle.colour is not a known field"):
+        resolve({"vehicle": {"colour": "red"}})
+    with pytest.raises(ScenarioError, match=r"maneuver.speed_mph = 200 is out of range: valid range is \[5, 70\]"):
+        resolve({"maneuver": {"speed_mph": 200}})
+    with pytest.raises(ScenarioError, match=r"vehicle.tractor_suspension = 'air' is not allowed"):
+        resolve(None, ["vehicle.tractor_suspension=air"])
+    with pytest.raises(ScenarioError, match=r"maneuver.duration_s = 'long' must be a number"):
+        resolve({"maneuver": {"duration_s": "long"}})
+    with pytest.raises(ScenarioError, match=r"\[driver\] is not a scenario section"):
+        resolve({"driver": {}})
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[vehicle\nload = 1")
+    with pytest.raises(ScenarioError, match="is not valid TOML"):
+        load(bad)
+    with pytest.raises(SystemExit) as e:
+        main(["run", "--set", "maneuver.speed_mph=1", "--out", str(tmp_path / "x")])
+    assert e.value.code == 2
+
+
+def test_run_writes_trace_summary_and_reproducible_scenario(tmp_path):
+    sc = resolve(None, ["maneuver.duration_s=3", "vehicle.load=half"])
+    s1 = run(sc, tmp_path / "a", progress=False)
+    assert s1["status"] == "ok" and s1["simulated_s"] == pytest.approx(3.0)
+    t1 = pq.read_table(tmp_path / "a" / "trace.parquet")
+    for col in ("time_s", "speed_mps", "steer_deg", "path_error_m", "tractor_roll_deg", "trailer_roll_deg",
+                "ltr_trailer", "airspring_tractor_a1_left_pressure_pa", "valve_trailer_left_mdot_kgps",
+                "fz_tractor_a0_left_n", "air_supplied_kg"):
+        assert col in t1.column_names
+    assert t1.schema.field("airspring_tractor_a1_left_pressure_pa").metadata[b"unit"] == b"Pa absolute"
+    assert t1.num_rows == 301
+    speed = t1.column("speed_mps").to_numpy()
+    assert np.all(np.abs(speed - 35 * 0.44704) < 0.5)
+    s2 = run(load(tmp_path / "a" / "scenario.toml"), tmp_path / "b", progress=False)
+    t2 = pq.read_table(tmp_path / "b" / "trace.parquet")
+    assert t1.equals(t2)
+    assert json.loads((tmp_path / "b" / "summary.json").read_text())["peak_roll_deg"] == s2["peak_roll_deg"]
