@@ -47,3 +47,15 @@ def test_run_writes_trace_summary_and_reproducible_scenario(tmp_path):
     t2 = pq.read_table(tmp_path / "b" / "trace.parquet")
     assert t1.equals(t2)
     assert json.loads((tmp_path / "b" / "summary.json").read_text())["peak_roll_deg"] == s2["peak_roll_deg"]
+
+
+def test_mirrored_lane_changes_give_mirrored_roll(tmp_path):
+    import pyarrow.parquet as pq
+    a = run(resolve(None, ["maneuver.duration_s=6", "maneuver.offset_m=3.66"]), tmp_path / "l", progress=False)
+    b = run(resolve(None, ["maneuver.duration_s=6", "maneuver.offset_m=-3.66"]), tmp_path / "r", progress=False)
+    assert a["status"] == b["status"] == "ok"
+    ta, tb = (pq.read_table(tmp_path / k / "trace.parquet") for k in ("l", "r"))
+    for col in ("tractor_roll_deg", "trailer_roll_deg", "steer_deg", "ltr_trailer"):
+        x, y = ta.column(col).to_numpy(), tb.column(col).to_numpy()
+        assert np.max(np.abs(x + y)) <= 1e-3 * np.max(np.abs(x)), col
+    assert np.max(np.abs(ta.column("tractor_roll_deg").to_numpy())) > 0.5
