@@ -37,6 +37,7 @@ def test_topology(built):
         j = m.joint(f"fifth_wheel_{k}")
         assert j.limited and j.range == pytest.approx([lo, hi])
     assert FIFTH_WHEEL_RANGES["pitch"] == pytest.approx((math.radians(-11), math.radians(7)))
+    assert not m.joint("fifth_wheel_roll").limited          # roll lash and stiffness come from the callback
 
 
 def test_masses_and_sprung_cg_match_the_parameter_set(built):

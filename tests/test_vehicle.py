@@ -85,3 +85,7 @@ def test_steady_cornering_follows_the_path_at_v2_over_r():
     assert np.mean(speeds) == pytest.approx(v, rel=0.01)
     assert np.mean(ays) == pytest.approx(np.mean(speeds) ** 2 / R, rel=0.03)
     assert roll_deg(d) < -0.1          # a left turn rolls the tractor to the right (ISO 8855: negative)
+    # the fifth wheel takes up its +-0.5 deg lash and then holds: the excess is the transferred roll moment over
+    # the 3e7 N m/rad stiffness, a fraction of a degree (here ~0.16 deg for ~80 kN m)
+    fw = abs(np.degrees(d.qpos[m.joint("fifth_wheel_roll").qposadr[0]]))
+    assert 0.5 <= fw < 1.0

@@ -43,7 +43,8 @@ N_CTX = 28
 N_IHDR = 15
 # driver block in vi: enabled, tractor body, steer dof left, right, steer qpos left, right, n drive wheels, their
 # spin dofs
-# driver block in vf: wheelbase, target speed, path ds, wheel radius, total mass
+# driver block in vf: wheelbase, target speed, path ds, wheel radius, total mass; then fifth-wheel roll lash,
+# stiffness, damping (and in vi after the spin dofs: fifth-wheel roll qpos address, dof)
 N_DRV_STATE = 5     # out: steer command, speed-error integral, path hint, front-axle path error, its integral
 AXLE_I = 8          # qadr_b, dadr_b, qadr_r, dadr_r, kind (0 leaf, 1 air), spring_left, spring_right, unused
 WHEEL_I = 3 + MAX_CHAIN   # body, root body, n_chain, chain dofs
@@ -235,10 +236,19 @@ def vehicle_passive(m, d):
             cd = 6 * j
             qfrc[j] += cdof[cd] * mx + cdof[cd + 1] * my + cdof[cd + 2] * mz + cdof[cd + 3] * Fx \
                 + cdof[cd + 4] * Fy + cdof[cd + 5] * Fz
-    # --- driver: steering and speed
+    # --- fifth wheel: roll free within the lash, stiff beyond it
     di = vi[I_DRV]
+    df = vi[I_FDRV]
+    fq = vi[di + 7 + vi[di + 6]]
+    fd = vi[di + 8 + vi[di + 6]]
+    lash = vf[df + 5]
+    phi = qpos[fq]
+    if phi > lash:
+        qfrc[fd] -= vf[df + 6] * (phi - lash) + vf[df + 7] * qvel[fd]
+    elif phi < -lash:
+        qfrc[fd] -= vf[df + 6] * (phi + lash) + vf[df + 7] * qvel[fd]
+    # --- driver: steering and speed
     if vi[di] == 1:
-        df = vi[I_FDRV]
         o_drv = o_slip + 2 * nw
         tb = vi[di + 1]
         ox = xpos[3 * tb]

@@ -13,8 +13,8 @@ parameter set (vehicle/parameters.py, vehicle/tire.py); the XML files hold struc
 static loaded tire radius of the hand statics, so the assembled pose is the design ride height. Suspension,
 tire and fifth-wheel lash forces are not MuJoCo elements: the native callback computes them (next step).
 
-Fifth wheel: yaw +-90 deg, pitch -11..+7 deg, roll +-0.5 deg (seed Table C-1) as joint ranges; the stiff roll
-beyond the lash is applied by the callback.
+Fifth wheel: yaw +-90 deg and pitch -11..+7 deg (seed Table C-1) as joint ranges; roll is free within the
++-0.5 deg lash and stiff beyond it (FIFTH_WHEEL_ROLL_*), a torque the callback applies.
 """
 import math
 from dataclasses import dataclass
@@ -29,8 +29,13 @@ from .statics import static_loads
 from .tire import TireParams
 
 MJCF = Path(__file__).resolve().parent.parent / "mjcf"
-FIFTH_WHEEL_RANGES = {"yaw": (-math.radians(90), math.radians(90)), "pitch": (-math.radians(11), math.radians(7)),
-                      "roll": (-math.radians(0.5), math.radians(0.5))}   # seed Table C-1
+FIFTH_WHEEL_RANGES = {"yaw": (-math.radians(90), math.radians(90)), "pitch": (-math.radians(11), math.radians(7))}
+FIFTH_WHEEL_ROLL_LASH = math.radians(0.5)   # rad, seed Table C-1 (+-0.5 deg roll freedom)
+# beyond the lash the roll is stiff: assumed 3e7 N m/rad (some 30x the suspensions' roll stiffness, so the
+# coupling is effectively rigid, as the seed's "roll freedom +-0.5 deg" implies) with 3e5 N m s/rad damping;
+# applied by the callback, not as a MuJoCo joint limit (no constraint solve each step)
+FIFTH_WHEEL_ROLL_STIFFNESS = 3.0e7
+FIFTH_WHEEL_ROLL_DAMPING = 3.0e5
 
 
 @dataclass(frozen=True)
@@ -108,9 +113,11 @@ def build_spec(v: Vehicle = Vehicle(), wheel: Wheel = Wheel(), tire: TireParams 
     it = r.tare_mass / 12.0
     _inertial(tb, r.tare_mass, (-r.tare_cg_x, 0, r.tare_cg_z - r.kingpin_z),
               (it * (Ly ** 2 + Lz ** 2), it * (Lx ** 2 + Lz ** 2), it * (Lx ** 2 + Ly ** 2)))
-    for name, axis in (("yaw", [0, 0, 1]), ("pitch", [0, 1, 0]), ("roll", [1, 0, 0])):
+    for name, axis in (("yaw", [0, 0, 1]), ("pitch", [0, 1, 0])):
         tb.add_joint(name=f"fifth_wheel_{name}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=axis,
                      range=list(FIFTH_WHEEL_RANGES[name]), limited=mujoco.mjtLimited.mjLIMITED_TRUE)
+    tb.add_joint(name="fifth_wheel_roll", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[1, 0, 0],
+                 limited=mujoco.mjtLimited.mjLIMITED_FALSE)
     pb = spec.body("trailer_payload")
     # payload: uniform solid block over the deck, from a 1.2 m floor (assumed) to twice its CG height above it
     h = 2.0 * (pl.cg_z - 1.2)

@@ -13,7 +13,14 @@ from pneumatics.network import Network
 
 from . import callback as C
 from . import native
-from .model import Wheel, build_model, wheel_names
+from .model import (
+    FIFTH_WHEEL_ROLL_DAMPING,
+    FIFTH_WHEEL_ROLL_LASH,
+    FIFTH_WHEEL_ROLL_STIFFNESS,
+    Wheel,
+    build_model,
+    wheel_names,
+)
 from .parameters import Vehicle
 from .statics import static_loads
 from .tire import TireParams
@@ -100,6 +107,8 @@ class VehicleSim:
                int(m.joint("tractor_a0_left_steer").dofadr[0]), int(m.joint("tractor_a0_right_steer").dofadr[0]),
                int(m.joint("tractor_a0_left_steer").qposadr[0]), int(m.joint("tractor_a0_right_steer").qposadr[0]),
                len(drive)] + [int(m.joint(w.replace("_wheel", "_spin")).dofadr[0]) for w in drive]
+        fw = m.joint("fifth_wheel_roll")
+        vi += [int(fw.qposadr[0]), int(fw.dofadr[0])]
         vi[C.I_FAXLE] = 0
         vf += axle_f
         vi[C.I_FWHEEL] = len(vf)
@@ -109,7 +118,7 @@ class VehicleSim:
         vi[C.I_FDRV] = len(vf)
         wb = 0.5 * (t.axle_x[1] + t.axle_x[2])
         vf += [wb, 0.0 if speed is None else float(speed), path.ds if path is not None else 1.0, tire.radius,
-               float(m.body_mass.sum())]
+               float(m.body_mass.sum()), FIFTH_WHEEL_ROLL_LASH, FIFTH_WHEEL_ROLL_STIFFNESS, FIFTH_WHEEL_ROLL_DAMPING]
         if path is None:
             self.path_xy = (np.zeros(1), np.zeros(1), np.zeros(1))
         else:
