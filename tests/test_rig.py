@@ -86,3 +86,14 @@ def test_collected_rig_leaves_no_stale_context():
     d = mujoco.MjData(m)
     mujoco.mj_step(m, d, 10)          # the installed callback meets an unknown mjData and leaves it alone
     assert np.all(d.qfrc_passive == 0.0)
+
+
+def test_one_native_callback_per_process_is_enforced():
+    """MuJoCo holds one passive callback: a simulation needing another one while a rig lives is refused."""
+    from vehicle.sim import VehicleSim
+    r = AirspringRig()
+    with pytest.raises(RuntimeError, match="live simulation"):
+        VehicleSim()
+    r.close()
+    sim = VehicleSim()          # fine once the rig is gone
+    assert sim.status == 0

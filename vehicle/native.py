@@ -125,18 +125,29 @@ def _word_fields_after_buffer():
     return names
 
 
-def register(owner, d, context):
-    """Make `context` (an int64 array) the callback context of mjData `d` for as long as `owner` lives: the entry
-    is removed when owner is collected (or by unregister), so a later mjData at the same address never meets a
-    stale context."""
+_CALLBACK_OF_ROW = {}     # registry row -> the cfunc that serves it (MuJoCo holds one passive callback)
+
+
+def register(owner, d, context, callback):
+    """Make `context` (an int64 array) the callback context of mjData `d` for as long as `owner` lives, and
+    install `callback` (a numba cfunc) as MuJoCo's passive callback. The entry is removed when owner is collected
+    (or by unregister), so a later mjData at the same address never meets a stale context. MuJoCo's callback is
+    process-global: registering under a different callback while simulations of another one are alive raises."""
     if context.dtype != np.int64 or not context.flags.c_contiguous:
         raise TypeError("context must be a C-contiguous int64 array")
     unregister(d)
+    live = [r for r, cb in _CALLBACK_OF_ROW.items() if REGISTRY[r, 0] != 0 and cb is not callback]
+    if live:
+        raise RuntimeError(f"{len(live)} live simulation(s) use another native callback; MuJoCo holds one "
+                           f"passive callback per process: close them first")
     free = np.nonzero(REGISTRY[:, 0] == 0)[0]
     if free.size == 0:
         raise RuntimeError(f"more than {REGISTRY_ROWS} simulations registered at once")
-    REGISTRY[free[0]] = (d._address, context.ctypes.data)
+    row = int(free[0])
+    REGISTRY[row] = (d._address, context.ctypes.data)
+    _CALLBACK_OF_ROW[row] = callback
     weakref.finalize(owner, _unregister_address, d._address, context.ctypes.data)
+    install_passive(callback)
 
 
 def _unregister_address(d_address, context_address):
@@ -158,7 +169,7 @@ def lookup(d_address):
 
 
 def install_passive(cfunc):
-    """Install a numba cfunc as MuJoCo's passive-force callback (process-global)."""
+    """Install a numba cfunc as MuJoCo's passive-force callback (process-global; register() does this)."""
     mujoco.set_mjcb_passive(cfunc.ctypes)
 
 

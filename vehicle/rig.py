@@ -96,8 +96,7 @@ class AirspringRig:
         for k, a in ((X_IP, ip), (X_FP, fp), (X_ST, st), (X_WK, wk), (X_OUT, self.out)):
             self.ctx[k] = a.ctypes.data
         self.ctx[[X_IPN, X_FPN, X_STN, X_WKN]] = [ip.size, fp.size, st.size, wk.size]
-        native.register(self, self.data, self.ctx)
-        native.install_passive(rig_passive)
+        native.register(self, self.data, self.ctx, rig_passive)
 
     def close(self):
         native.unregister(self.data)

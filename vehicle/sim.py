@@ -143,8 +143,7 @@ class VehicleSim:
         ctx[C.X_PX], ctx[C.X_PY], ctx[C.X_PPSI] = (a.ctypes.data for a in self.path_xy)
         ctx[C.X_PN] = self.path_xy[0].size
         self.ctx = ctx
-        native.register(self, self.data, ctx)
-        native.install_passive(C.vehicle_passive)
+        native.register(self, self.data, ctx, C.vehicle_passive)
 
     @property
     def status(self):
