@@ -122,10 +122,11 @@ def run(sc, out_dir, progress=True):
             left = sum(f for f, (unit, side) in zip(fz, wheel_side) if unit == u and side == "left")
             right = sum(f for f, (unit, side) in zip(fz, wheel_side) if unit == u and side == "right")
             cols[f"ltr_{u}"].append((right - left) / max(right + left, 1e-9))
+        heights, pressures = sim.spring_heights(), net.spring_pressures
         for i, s in enumerate(net.spring_names):
-            cols[f"airspring_{s}_pressure_pa"].append(net.spring_pressures[i])
+            cols[f"airspring_{s}_pressure_pa"].append(pressures[i])
             cols[f"airspring_{s}_force_n"].append(net.forces[i])
-            cols[f"airspring_{s}_height_m"].append(sim.spring_heights()[i])
+            cols[f"airspring_{s}_height_m"].append(heights[i])
         for j, vname in enumerate(net.valve_names):
             cols[f"valve_{vname}_mdot_kgps"].append(net.valve_flows[j])
         for a in AXLES:

@@ -198,5 +198,3 @@ TRAILER_AIRSPRING = AirspringType(
         "kS": "assumed = tractor value, seed §4.2.4 (no trailer measurement)",
     },
 )
-
-AIRSPRING_TYPES = {t.name: t for t in (TRACTOR_AIRSPRING, TRAILER_AIRSPRING)}

@@ -112,8 +112,6 @@ BARKSDALE_52321 = ValveType(
     },
 )
 
-VALVE_TYPES = {t.name: t for t in (HADLEY_500, BARKSDALE_52321)}
-
 
 @kernel
 def table_lookup_flat(t, o, n, row, y):

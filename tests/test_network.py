@@ -6,7 +6,7 @@ import pytest
 from reference import Drive, make_network, run_reference, run_stepper
 
 from pneumatics import solver as S
-from pneumatics.airspring import TRACTOR_AIRSPRING
+from pneumatics.airspring import TRACTOR_AIRSPRING, volume
 from pneumatics.gas import Gas
 from pneumatics.layout import (
     Airspring,
@@ -85,7 +85,7 @@ def test_second_order_single_spring_with_heat_exchange():
     t_eval = np.arange(0, 2001) * 2e-3
     sol = solve_ivp(lambda t, y: net0.rhs([h(t)], [hd(t)], y), (0, 4.0), y0, method="Radau", rtol=1e-11,
                     atol=np.abs(y0) * 1e-13, t_eval=t_eval)
-    V = np.array([TRACTOR_AIRSPRING_volume(h(t)) for t in t_eval])
+    V = np.array([volume(TRACTOR_AIRSPRING.coeffs(), h(t)) for t in t_eval])
     p_ref = (net0.gas.gamma - 1.0) * sol.y[1] / V
     errs = []
     for dt in (2e-3, 1e-3, 5e-4):
@@ -97,11 +97,6 @@ def test_second_order_single_spring_with_heat_exchange():
         errs.append(np.abs(np.array(ps)[::int(round(2e-3 / dt))] - p_ref).max())
     rates = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
     assert np.all(rates > 1.9), (errs, rates)
-
-
-def TRACTOR_AIRSPRING_volume(h):
-    from pneumatics.airspring import volume
-    return volume(TRACTOR_AIRSPRING.coeffs(), h)
 
 
 @pytest.mark.parametrize("kind", ["oe", "balanced"])

@@ -70,7 +70,7 @@ def vehicle_passive(m, d):
     words = native.as_array(da, ctx[X_SPAN], np.int64)
     nv = vi[I_NV]
     nb_ = vi[I_NBODY]
-    t = native.as_array(da + 8 * ctx[X_TIME], 1, np.float64)[0]
+    t = native.sim_time(da, ctx[X_TIME])
     qpos = native.as_array(words[ctx[X_QPOS]], vi[I_NQ], np.float64)
     qvel = native.as_array(words[ctx[X_QVEL]], nv, np.float64)
     qfrc = native.as_array(words[ctx[X_QFRC]], nv, np.float64)
@@ -79,10 +79,7 @@ def vehicle_passive(m, d):
     cdof = native.as_array(words[ctx[X_CDOF]], 6 * nv, np.float64)
     scom = native.as_array(words[ctx[X_SCOM]], 3 * nb_, np.float64)
     cvel = native.as_array(words[ctx[X_CVEL]], 6 * nb_, np.float64)
-    ip = native.as_array(ctx[X_IP], ctx[X_IPN], np.int64)
-    fp = native.as_array(ctx[X_FP], ctx[X_FPN], np.float64)
-    st = native.as_array(ctx[X_ST], ctx[X_STN], np.float64)
-    wk = native.as_array(ctx[X_WK], ctx[X_WKN], np.float64)
+    ip, fp, st, wk = native.network_arrays(ctx, X_IP)
     nw = vi[I_NWHEEL]
     ns = vi[I_NSPR]
     nvl = vi[I_NVLV]

@@ -159,6 +159,19 @@ def unregister(d):
 
 
 @nb.njit(inline="always")
+def network_arrays(ctx, k):
+    """The pneumatic network's (ip, fp, st, wk) from a context whose words k..k+7 hold their addresses and sizes."""
+    return (as_array(ctx[k], ctx[k + 1], np.int64), as_array(ctx[k + 2], ctx[k + 3], np.float64),
+            as_array(ctx[k + 4], ctx[k + 5], np.float64), as_array(ctx[k + 6], ctx[k + 7], np.float64))
+
+
+@nb.njit(inline="always")
+def sim_time(d_address, time_word):
+    """mjData.time of the mjData at d_address (time_word from mjdata_layout)."""
+    return as_array(d_address + 8 * time_word, 1, np.float64)[0]
+
+
+@nb.njit(inline="always")
 def lookup(d_address):
     """Context-array address registered for this mjData, or 0."""
     reg = as_array(REGISTRY_ADDRESS, 2 * REGISTRY_ROWS, np.int64)

@@ -45,14 +45,11 @@ def rig_passive(m, d):
         return
     ctx = native.as_array(ca, N_CTX, np.int64)
     words = native.as_array(da, ctx[X_SPAN], np.int64)
-    t = native.as_array(da + 8 * ctx[X_TIME], 1, np.float64)[0]
+    t = native.sim_time(da, ctx[X_TIME])
     qpos = native.as_array(words[ctx[X_QPOS]], 1, np.float64)
     qvel = native.as_array(words[ctx[X_QVEL]], 1, np.float64)
     qfrc = native.as_array(words[ctx[X_QFRC]], 1, np.float64)
-    ip = native.as_array(ctx[X_IP], ctx[X_IPN], np.int64)
-    fp = native.as_array(ctx[X_FP], ctx[X_FPN], np.float64)
-    st = native.as_array(ctx[X_ST], ctx[X_STN], np.float64)
-    wk = native.as_array(ctx[X_WK], ctx[X_WKN], np.float64)
+    ip, fp, st, wk = native.network_arrays(ctx, X_IP)
     out = native.as_array(ctx[X_OUT], N_OUT, np.float64)
     h = out[O_H:O_H + 1]
     hd = out[O_HD:O_HD + 1]
