@@ -1,7 +1,8 @@
 """Run one scenario: build the coupled vehicle, step it natively in segments, record the trace, write the results.
 
-Outputs in DIR: trace.parquet (zstd, float32 except time), summary.json, scenario.toml (the resolved scenario;
-re-running it reproduces the trace bit for bit). Sign conventions (ISO 8855): x forward, y left, z up; roll +
+Outputs in DIR: trace.parquet (zstd, float32 except time), poses.parquet (MuJoCo qpos at every trace sample,
+float64, one column per qpos entry: enough to redraw the 3-D vehicle), summary.json, scenario.toml (the resolved
+scenario; re-running it reproduces the trace bit for bit). Sign conventions (ISO 8855): x forward, y left, z up; roll +
 = left side up; lateral acceleration + = to the left; LTR = (sum Fz right - sum Fz left)/(sum Fz) per unit;
 valve flow + = into the airsprings; pressures absolute.
 """
@@ -23,10 +24,16 @@ from .scenario import dumps
 ROLLOVER_DEG = 20.0       # a unit rolled beyond this has rolled over: the run stops
 
 
-def build(sc):
-    v, mv, fl = sc["vehicle"], sc["maneuver"], sc["failure"]
-    payload = Payload(mass=v["payload_kg"], lateral_offset=v["payload_offset_m"]) if v["load"] == "custom" else \
-        Payload(mass=Payload.named(v["load"]).mass, lateral_offset=v["payload_offset_m"])
+def scenario_vehicle(sc):
+    """The Vehicle (parameter set with its payload) of a resolved scenario."""
+    v = sc["vehicle"]
+    mass = v["payload_kg"] if v["load"] == "custom" else Payload.named(v["load"]).mass
+    return Vehicle(payload=Payload(mass=mass, lateral_offset=v["payload_offset_m"]))
+
+
+def scenario_path(sc):
+    """(speed m/s, reference Path) of a resolved scenario."""
+    mv = sc["maneuver"]
     speed = mv["speed_mph"] * MPH
     if mv["kind"] == "lane_change":
         path = lane_change(speed, mv["offset_m"], mv["transition_m"] or None, lead_in=mv["lead_in_m"],
@@ -34,12 +41,18 @@ def build(sc):
     else:
         path = steady_cornering(mv["radius_ft"] * FT, mv["straight_ft"] * FT, mv["direction"], mv["clothoid_m"],
                                 arc_angle=max(2 * np.pi, speed * mv["duration_s"] / (mv["radius_ft"] * FT)))
+    return speed, path
+
+
+def build(sc):
+    v, fl = sc["vehicle"], sc["failure"]
+    speed, path = scenario_path(sc)
     failure = None
     if fl["kind"] != "none":
         where = f"{fl['unit']}_{fl['side']}" if fl["kind"] != "leak" else (fl["where"] or
                                                                           f"{fl['unit']}_a1_{fl['side']}")
         failure = (fl["kind"], where, fl["size"] or None)
-    sim = VehicleSim(Vehicle(payload=payload), v["tractor_suspension"], v["trailer_suspension"], failure=failure,
+    sim = VehicleSim(scenario_vehicle(sc), v["tractor_suspension"], v["trailer_suspension"], failure=failure,
                      path=path, speed=speed)
     sim.set_speed(speed)
     return sim, path, speed
@@ -77,6 +90,7 @@ def run(sc, out_dir, progress=True):
     for a in AXLES:
         for side in ("left", "right"):
             cols[f"fz_{a}_{side}_n"] = []
+    qpos = []
     vel6 = np.zeros(6)
     prev = {}
     status = "ok"
@@ -97,6 +111,7 @@ def run(sc, out_dir, progress=True):
             break
         fz = sim.tire_loads()
         cols["time_s"].append(d.time)
+        qpos.append(d.qpos.copy())
         drv = sim.driver_state()
         cols["steer_deg"].append(math.degrees(drv[0]))
         cols["path_error_m"].append(drv[3])
@@ -146,6 +161,10 @@ def run(sc, out_dir, progress=True):
     trace = {k: v[:n] for k, v in trace.items()}
     summary = _summary(sc, trace, status, wall)
     _write_trace(out / "trace.parquet", trace)
+    poses = {"time_s": trace["time_s"]}
+    Q = np.array(qpos[:n]).reshape(n, m.nq)
+    poses.update({f"qpos_{i}": Q[:, i] for i in range(m.nq)})
+    _write_trace(out / "poses.parquet", poses, np.float64)
     _atomic_write(out / "summary.json", json.dumps(summary, indent=1))
     _atomic_write(out / "scenario.toml", dumps(sc))
     return summary
@@ -173,13 +192,13 @@ UNITS = {"_s": "s", "_mps": "m/s", "_deg": "deg", "_dps": "deg/s", "_g": "g (9.8
          "_pa": "Pa absolute", "_n": "N", "_kgps": "kg/s (+ into the airsprings)", "_kg": "kg"}
 
 
-def _write_trace(path, trace):
+def _write_trace(path, trace, precision=np.float32):
     import pyarrow as pa
     import pyarrow.parquet as pq
     fields, arrays = [], []
     for k, v in trace.items():
         unit = next((u for suf, u in UNITS.items() if k.endswith(suf)), "-")
-        dtype = pa.float64() if k == "time_s" else pa.float32()
+        dtype = pa.float64() if k == "time_s" or precision == np.float64 else pa.float32()
         fields.append(pa.field(k, dtype, metadata={"unit": unit}))
         arrays.append(pa.array(v, type=dtype))
     table = pa.Table.from_arrays(arrays, schema=pa.schema(fields, metadata={
