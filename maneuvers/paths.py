@@ -6,9 +6,12 @@ differentiation), so heading and curvature are exact at the samples.
 
 * Single lane change (seed §6.2(a)): y(x) = Y (xi - sin(2 pi xi)/(2 pi)), xi = (x - x0)/L on [x0, x0 + L]; the
   lateral acceleration along it is one full sine period (zero curvature, slope and jerk at both ends) -- the
-  ISO 14791 / PBS single-lane-change shape. Y = 3.66 m (one 12-ft lane). L defaults to v / f with f = 0.4 Hz,
-  the lane-change frequency of ISO 14791 and of rearward-amplification practice; the peak lateral acceleration
-  of the path is then 2 pi Y f^2 (0.38 g).
+  ISO 14791 / PBS single-lane-change shape. Y = 3.66 m (one 12-ft lane). The seed's path (Fig. 6-6) is not in
+  the text. The peak lateral acceleration of the path is 2 pi Y v^2 / L^2 (small-slope limit); L defaults to
+  v sqrt(2 pi Y / a_ref) with a_ref = 0.15 g, the severity of the ISO 14791 / PBS rearward-amplification lane
+  change (there at 0.4 Hz with a smaller offset): a full lane at 35 mph takes L = 61.8 m (203 ft, 0.25 Hz). A full
+  lane at 0.4 Hz (L = v / 0.4 Hz) is 0.38 g, the rollover threshold of a loaded van semitrailer: set
+  transition explicitly for that.
 * Steady-state cornering (seed §6.2(b), §7.4.1): a straight of length L_s, then a constant radius R to the left or
   right (chapter 6: 28 mph on R = 262.5 ft; chapter 7: 30 mph, 1650 ft straight, R = 263 ft, left). The seed's
   path has a curvature step at the entry; an optional clothoid of length L_c (default 0, as the seed) ramps the
@@ -18,12 +21,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pneumatics.units import FT, MPH
+from pneumatics.units import FT, G0, MPH
 from pneumatics.validate import require_nonnegative, require_positive, require_range
 from vehicle.driver import project  # noqa: F401  (re-exported: the path projection the driver uses)
 
 LANE_WIDTH = 12 * FT          # 3.66 m
-LANE_CHANGE_FREQ = 0.4        # Hz, ISO 14791 single lane change
+LANE_CHANGE_AY = 0.15 * G0    # m/s^2, peak path lateral acceleration of the default lane change (ISO 14791 / PBS)
 DS = 0.25                     # m, sample spacing
 
 
@@ -52,11 +55,17 @@ def _lane_change_shape(x, x0, L, offset):
     return y, dy, d2y
 
 
+def lane_change_length(speed, offset=LANE_WIDTH, peak_ay=LANE_CHANGE_AY):
+    """Transition length (m) whose one-period-sine path has peak lateral acceleration peak_ay at `speed`."""
+    return speed * np.sqrt(2 * np.pi * abs(offset) / peak_ay)
+
+
 def lane_change(speed, offset=LANE_WIDTH, transition=None, lead_in=60.0, lead_out=120.0, ds=DS):
     """Single lane change at `speed` (m/s): straight lead-in, the one-period-sine transition, straight lead-out."""
     require_positive("maneuver.speed (m/s)", speed, "m/s")
     require_range("maneuver.lane_offset_m", offset, -10.0, 10.0, "m")
-    L = speed / LANE_CHANGE_FREQ if transition is None else require_positive("maneuver.transition_m", transition, "m")
+    L = lane_change_length(speed, offset) if transition is None else \
+        require_positive("maneuver.transition_m", transition, "m")
     require_nonnegative("lead-in length", lead_in, "m")
     require_nonnegative("lead-out length", lead_out, "m")
     # arc length of the graph y(x) on a fine grid (trapezoid), then samples every ds of arc length

@@ -15,26 +15,38 @@ import mujoco
 import numpy as np
 
 from pneumatics.units import FT, G0, MPH
-from vehicle.parameters import Payload, Vehicle
+from vehicle.parameters import Payload, Tractor, Trailer, Vehicle
 from vehicle.sim import AXLES, VehicleSim
 
 from .paths import lane_change, steady_cornering
 from .scenario import dumps
 
 ROLLOVER_DEG = 20.0       # a unit rolled beyond this has rolled over: the run stops
+LIFT_OFF_LTR = 0.999      # |LTR| at which a unit's wheels on one side have all lifted (tilt-table end point)
+
+
+def tilt_gravity(tan_theta):
+    """Gravity on a table tilted right side down by theta: G0 (0, -sin, -cos) -- the load transfer of a left turn
+    at a_y / g = tan theta (the tilt-table SRT measure, Winkler & Fancher, UMTRI)."""
+    c = 1.0 / math.sqrt(1.0 + tan_theta ** 2)
+    return np.array([0.0, -G0 * tan_theta * c, -G0 * c])
 
 
 def scenario_vehicle(sc):
     """The Vehicle (parameter set with its payload) of a resolved scenario."""
     v = sc["vehicle"]
     mass = v["payload_kg"] if v["load"] == "custom" else Payload.named(v["load"]).mass
-    return Vehicle(payload=Payload(mass=mass, lateral_offset=v["payload_offset_m"]))
+    k_t, k_r = (math.degrees(v[f"{u}_aux_roll_nm_per_deg"]) for u in ("tractor", "trailer"))   # N m/rad
+    return Vehicle(tractor=Tractor(aux_roll_stiffness=(0.0, k_t, k_t)), trailer=Trailer(aux_roll_stiffness=(k_r, k_r)),
+                   payload=Payload(mass=mass, lateral_offset=v["payload_offset_m"]))
 
 
 def scenario_path(sc):
-    """(speed m/s, reference Path) of a resolved scenario."""
+    """(speed m/s, reference Path) of a resolved scenario; (0, None) on the tilt table (no driver)."""
     mv = sc["maneuver"]
     speed = mv["speed_mph"] * MPH
+    if mv["kind"] == "tilt_table":
+        return 0.0, None
     if mv["kind"] == "lane_change":
         path = lane_change(speed, mv["offset_m"], mv["transition_m"] or None, lead_in=mv["lead_in_m"],
                            lead_out=speed * mv["duration_s"])
@@ -90,6 +102,10 @@ def run(sc, out_dir, progress=True):
     for a in AXLES:
         for side in ("left", "right"):
             cols[f"fz_{a}_{side}_n"] = []
+    tilt = sc["maneuver"]["kind"] == "tilt_table"
+    if tilt:
+        cols["tilt_ay_g"] = []
+    srt = None
     qpos = []
     vel6 = np.zeros(6)
     prev = {}
@@ -102,6 +118,8 @@ def run(sc, out_dir, progress=True):
     wall0 = time.perf_counter()
     for k in range(n_samples + 1):
         if k:
+            if tilt:       # quasi-static ramp: the tilt of each segment is that at its start
+                m.opt.gravity[:] = tilt_gravity(sc["maneuver"]["tilt_rate_g_per_s"] * d.time)
             mujoco.mj_step(m, d, every)
         if sim.status:
             status = f"pneumatic solver stopped at t = {d.time:.3f} s (status {sim.status})"
@@ -148,8 +166,14 @@ def run(sc, out_dir, progress=True):
             for side in ("left", "right"):
                 cols[f"fz_{a}_{side}_n"].append(
                     sum(f for f, w in zip(fz, sim.wheels) if w.startswith(a + "_" + side)))
+        if tilt:
+            cols["tilt_ay_g"].append(-m.opt.gravity[1] / -m.opt.gravity[2])
         if bar is not None:
             bar.update(1)
+        if tilt and max(abs(cols["ltr_tractor"][-1]), abs(cols["ltr_trailer"][-1])) >= LIFT_OFF_LTR:
+            srt = {"ay_g": cols["tilt_ay_g"][-1], "unit": "trailer" if abs(cols["ltr_trailer"][-1]) >=
+                   abs(cols["ltr_tractor"][-1]) else "tractor", "time_s": d.time}
+            break
         if abs(cols["tractor_roll_deg"][-1]) > ROLLOVER_DEG or abs(cols["trailer_roll_deg"][-1]) > ROLLOVER_DEG:
             status = f"rollover at t = {d.time:.3f} s"
             break
@@ -160,6 +184,8 @@ def run(sc, out_dir, progress=True):
     n = min(len(v) for v in trace.values())
     trace = {k: v[:n] for k, v in trace.items()}
     summary = _summary(sc, trace, status, wall)
+    if tilt:
+        summary["static_rollover_threshold"] = srt     # None: no unit lifted its wheels within duration_s
     _write_trace(out / "trace.parquet", trace)
     poses = {"time_s": trace["time_s"]}
     Q = np.array(qpos[:n]).reshape(n, m.nq)

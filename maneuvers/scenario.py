@@ -2,9 +2,11 @@
 
     [vehicle]   tractor_suspension = "oe" | "balanced";  trailer_suspension = "oe" | "balanced"
                 load = "empty" | "half" | "full"  (or payload_kg = number);  payload_offset_m (+ = left)
+                tractor_aux_roll_nm_per_deg, trailer_aux_roll_nm_per_deg: auxiliary roll stiffness per air axle
     [maneuver]  kind = "lane_change" | "steady_cornering";  speed_mph;  duration_s
-                lane_change: offset_m (3.66), transition_m (0 = v / 0.4 Hz), lead_in_m
+                lane_change: offset_m (3.66), transition_m (0 = the length giving 0.15 g, paths.py), lead_in_m
                 steady_cornering: radius_ft, straight_ft, direction = "left" | "right", clothoid_m
+                tilt_table: tilt_rate_g_per_s (tan of the tilt angle per second; the vehicle stands still)
     [failure]   kind = "none" | "blocked_valve" | "bent_rod" | "leak";  unit = "tractor" | "trailer";
                 side = "left" | "right";  where = node name for a leak ("" = the side's front airspring);
                 size (m or m^2, 0 = the seed's default)
@@ -16,11 +18,15 @@ allowed. `resolve` returns the complete scenario (every default filled in), whic
 import math
 import tomllib
 
+from vehicle.parameters import AUX_ROLL_AIR
+
+AUX_ROLL_DEG = AUX_ROLL_AIR * math.pi / 180.0     # N m/deg
+
 CHOICES = {
     "vehicle.tractor_suspension": ("oe", "balanced"),
     "vehicle.trailer_suspension": ("oe", "balanced"),
     "vehicle.load": ("empty", "half", "full", "custom"),
-    "maneuver.kind": ("lane_change", "steady_cornering"),
+    "maneuver.kind": ("lane_change", "steady_cornering", "tilt_table"),
     "maneuver.direction": ("left", "right"),
     "failure.kind": ("none", "blocked_valve", "bent_rod", "leak"),
     "failure.unit": ("tractor", "trailer"),
@@ -30,12 +36,15 @@ CHOICES = {
 SCHEMA = {
     "vehicle": {"tractor_suspension": ("balanced", None), "trailer_suspension": ("balanced", None),
                 "load": ("full", None), "payload_kg": (-1.0, (-1.0, 30000.0)),
-                "payload_offset_m": (0.0, (-1.0, 1.0))},
+                "payload_offset_m": (0.0, (-1.0, 1.0)),
+                "tractor_aux_roll_nm_per_deg": (AUX_ROLL_DEG, (0.0, 1e6)),
+                "trailer_aux_roll_nm_per_deg": (AUX_ROLL_DEG, (0.0, 1e6))},
     "maneuver": {"kind": ("lane_change", None), "speed_mph": (35.0, (5.0, 70.0)), "duration_s": (20.0, (1.0, 600.0)),
                  "offset_m": (3.66, (-10.0, 10.0)), "transition_m": (0.0, (0.0, 500.0)),
                  "lead_in_m": (60.0, (10.0, 2000.0)),
                  "radius_ft": (262.5, (50.0, 5000.0)), "straight_ft": (200.0, (0.0, 10000.0)),
-                 "direction": ("left", None), "clothoid_m": (0.0, (0.0, 500.0))},
+                 "direction": ("left", None), "clothoid_m": (0.0, (0.0, 500.0)),
+                 "tilt_rate_g_per_s": (0.01, (1e-4, 0.1))},
     "failure": {"kind": ("none", None), "unit": ("tractor", None), "side": ("right", None), "where": ("", None),
                 "size": (0.0, (0.0, 0.1))},
     "output": {"trace_hz": (100.0, (10.0, 1000.0))},

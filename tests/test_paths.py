@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from maneuvers.paths import (
-    LANE_CHANGE_FREQ,
+    LANE_CHANGE_AY,
     LANE_WIDTH,
     lane_change,
     project,
@@ -20,13 +20,14 @@ def test_lane_change_offset_smoothness_and_peak_acceleration():
     assert np.all(np.diff(p.x) > 0) and np.allclose(np.hypot(np.diff(p.x), np.diff(p.y)), p.ds, rtol=1e-3)
     assert p.kappa[0] == 0.0 and p.kappa[-1] == 0.0
     # peak curvature against the closed form of y(x) = Y (xi - sin(2 pi xi)/(2 pi)), L = v/f; in the small-slope
-    # limit the peak lateral acceleration v^2 kappa is 2 pi Y f^2
-    L = v / LANE_CHANGE_FREQ
+    # limit the peak lateral acceleration v^2 kappa is 2 pi Y v^2 / L^2, which the default L makes 0.15 g
+    L = v * np.sqrt(2 * np.pi * LANE_WIDTH / LANE_CHANGE_AY)
+    assert L == pytest.approx(61.84, abs=0.01)   # 35 mph, 3.66 m: 61.8 m
     xi = np.linspace(0, 1, 200001)
     d1 = LANE_WIDTH * (1 - np.cos(2 * np.pi * xi)) / L
     d2 = LANE_WIDTH * 2 * np.pi * np.sin(2 * np.pi * xi) / L ** 2
     assert np.abs(p.kappa).max() == pytest.approx(np.max(np.abs(d2) / (1 + d1 ** 2) ** 1.5), rel=1e-4)
-    assert v ** 2 * np.abs(p.kappa).max() == pytest.approx(2 * np.pi * LANE_WIDTH * LANE_CHANGE_FREQ ** 2, rel=0.02)
+    assert v ** 2 * np.abs(p.kappa).max() == pytest.approx(0.15 * 9.80665, rel=0.01)
     # heading is the integral of curvature
     assert np.allclose(np.cumsum(p.kappa[:-1]) * p.ds, p.psi[1:], atol=2e-3)
 

@@ -59,3 +59,24 @@ def test_mirrored_lane_changes_give_mirrored_roll(tmp_path):
         x, y = ta.column(col).to_numpy(), tb.column(col).to_numpy()
         assert np.max(np.abs(x + y)) <= 1e-3 * np.max(np.abs(x)), col
     assert np.max(np.abs(ta.column("tractor_roll_deg").to_numpy())) > 0.5
+
+
+def test_tilt_table_static_rollover_threshold_of_the_loaded_van(tmp_path):
+    """Tilt table (UMTRI's SRT measure) at full load, BA/BA: the trailer lifts its wheels first, at an a_y/g inside
+    the 0.3-0.4 g that loaded van semitrailers show (design.md), and below the rigid-vehicle limit (T/2)/h of the
+    trailer's sprung + unsprung mass, which suspension and tire compliance can only lower."""
+    from maneuvers.run import scenario_vehicle
+    sc = resolve(None, ['maneuver.kind="tilt_table"', "maneuver.duration_s=60", "maneuver.tilt_rate_g_per_s=0.01"])
+    s = run(sc, tmp_path, progress=False)
+    srt = s["static_rollover_threshold"]
+    assert s["status"] == "ok" and srt["unit"] == "trailer"
+    v = scenario_vehicle(sc)
+    r, pl = v.trailer, v.payload
+    m_u = sum(r.unsprung_mass)
+    h = (r.tare_mass * r.tare_cg_z + pl.mass * pl.cg_z + m_u * 0.5) / (r.tare_mass + pl.mass + m_u)
+    rigid = 0.5 * r.track / h
+    assert 0.30 <= srt["ay_g"] <= 0.40
+    assert srt["ay_g"] < rigid
+    tr = pq.read_table(tmp_path / "trace.parquet").to_pydict()
+    assert tr["tilt_ay_g"][-1] == pytest.approx(srt["ay_g"], rel=1e-7)     # float32 trace
+    assert abs(tr["ltr_trailer"][-1]) >= 0.999

@@ -89,3 +89,23 @@ def test_steady_cornering_follows_the_path_at_v2_over_r():
     # the 3e7 N m/rad stiffness, a fraction of a degree (here ~0.16 deg for ~80 kN m)
     fw = abs(np.degrees(d.qpos[m.joint("fifth_wheel_roll").qposadr[0]]))
     assert 0.5 <= fw < 1.0
+
+
+def test_auxiliary_roll_stiffness_adds_minus_k_phi_on_each_axle_roll_joint():
+    """Two vehicles that differ only in the axle/arm roll stiffness: at the same state the callback's generalized
+    forces differ by exactly -k_aux phi on each air axle's roll joint and nowhere else."""
+    from vehicle.parameters import AUX_ROLL_AIR, Tractor, Trailer
+    soft = VehicleSim(Vehicle(tractor=Tractor(aux_roll_stiffness=(0.0, 0.0, 0.0)),
+                              trailer=Trailer(aux_roll_stiffness=(0.0, 0.0))))
+    stiff = VehicleSim(Vehicle())
+    phi = {"tractor_a1": 0.01, "tractor_a2": -0.02, "trailer_a1": 0.015, "trailer_a2": 0.005}
+    for sim in (soft, stiff):
+        for a, p in phi.items():
+            sim.data.qpos[sim.model.joint(f"{a}_roll").qposadr[0]] = p
+        mujoco.mj_forward(sim.model, sim.data)
+    diff = stiff.data.qfrc_passive - soft.data.qfrc_passive
+    expect = np.zeros_like(diff)
+    for a, p in phi.items():
+        expect[stiff.model.joint(f"{a}_roll").dofadr[0]] = -AUX_ROLL_AIR * p
+    assert np.allclose(diff, expect, rtol=1e-12, atol=1e-6)
+    assert AUX_ROLL_AIR == pytest.approx(50_000 * 0.0254 * 4.4482216152605 * 180 / np.pi, rel=1e-12)

@@ -6,7 +6,8 @@ lateral position y sees the axle-side deflection delta = b + y sin(phi) (+ = com
 delta' = b' + y cos(phi) phi'. An airspring on a trailing arm of motion ratio g has height h = h_design - g delta
 and rate -g delta'; its force F (pneumatic network, eq. 16) acts on the axle as g F (virtual work). A leaf
 spring gives F = F_static + k delta, a damper F = c delta'. Each element adds -F_axle to Q_bounce and
--F_axle y cos(phi) to Q_roll; the frame's reaction is implied by the relative joints. Each leveling valve senses
+-F_axle y cos(phi) to Q_roll; the frame's reaction is implied by the relative joints. The axle/arm assembly adds
+its auxiliary roll stiffness k_aux as Q_roll -= k_aux phi (vehicle/parameters.py). Each leveling valve senses
 the mean axle-side deflection of its side over its unit's two axles (the OE valve: the left side).
 
 Tires (single-point contact on the flat road z = 0): with spin axis a (the wheel body's y axis), the wheel
@@ -49,7 +50,7 @@ N_DRV_STATE = 5     # out: steer command, speed-error integral, path hint, front
 AXLE_I = 8          # qadr_b, dadr_b, qadr_r, dadr_r, kind (0 leaf, 1 air), spring_left, spring_right, unused
 WHEEL_I = 3 + MAX_CHAIN   # body, root body, n_chain, chain dofs
 VALVE_I = 3         # axle a, axle b, side (+1 left, -1 right)
-AXLE_F = 8          # spring_y, damper_y, damping, leaf_k, leaf_static, ratio, h_design, unused
+AXLE_F = 8          # spring_y, damper_y, damping, leaf_k, leaf_static, ratio, h_design, aux roll stiffness
 WHEEL_F = 4         # radius, kz, cz, rolling resistance
 # out slots
 O_LAST_T, O_STATUS, O_ADV = range(3)
@@ -150,7 +151,7 @@ def vehicle_passive(m, d):
             qb -= fd
             qr -= fd * yd * c
         qfrc[vi[ai + 1]] += qb
-        qfrc[vi[ai + 3]] += qr
+        qfrc[vi[ai + 3]] += qr - vf[af + 7] * ph
     # --- tires
     tp = vi[I_FTIRE]
     for w in range(nw):
@@ -244,9 +245,9 @@ def vehicle_passive(m, d):
         qfrc[fd] -= vf[df + 6] * (phi - lash) + vf[df + 7] * qvel[fd]
     elif phi < -lash:
         qfrc[fd] -= vf[df + 6] * (phi + lash) + vf[df + 7] * qvel[fd]
-    # --- driver: steering and speed
+    # --- driver: steering and speed (without a driver the steering is held straight)
+    o_drv = o_slip + 2 * nw
     if vi[di] == 1:
-        o_drv = o_slip + 2 * nw
         tb = vi[di + 1]
         ox = xpos[3 * tb]
         oy = xpos[3 * tb + 1]
@@ -278,9 +279,6 @@ def vehicle_passive(m, d):
             out[o_drv + 1] += (vf[df + 1] - speed) * dt
             out[o_drv + 2] = k
             out[o_drv + 3] = e
-        for side in range(2):
-            j = vi[di + 2 + side]
-            qfrc[j] += D.STEER_K * (out[o_drv] - qpos[vi[di + 4 + side]]) - D.STEER_C * qvel[j]
         m_tot = vf[df + 4]
         r_w = vf[df + 3]
         torque = m_tot * r_w * (D.SPEED_KP * (vf[df + 1] - speed) + D.SPEED_KI * out[o_drv + 1])
@@ -289,3 +287,6 @@ def vehicle_passive(m, d):
         n_drive = vi[di + 6]
         for q in range(n_drive):
             qfrc[vi[di + 7 + q]] += torque / n_drive
+    for side in range(2):
+        j = vi[di + 2 + side]
+        qfrc[j] += D.STEER_K * (out[o_drv] - qpos[vi[di + 4 + side]]) - D.STEER_C * qvel[j]

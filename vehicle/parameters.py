@@ -4,6 +4,7 @@ Every value carries its provenance in PROVENANCE: the seed's Table C-1 / B-1 / 6
 with the reason. Longitudinal positions x are measured rearward: tractor values from the steer axle, trailer
 values from the kingpin. Heights z are above the ground at design ride height.
 """
+import math
 from dataclasses import dataclass, field
 
 from pneumatics.units import G0, IN, LB, LBF
@@ -12,6 +13,10 @@ from pneumatics.validate import require_nonnegative, require_positive, require_r
 TRAILER_LENGTH = 53 * 12 * IN        # m, 53-ft van
 PAYLOAD_KG = {"empty": 0.0, "half": 22525 * LB, "full": 45049 * LB}   # seed Table 6-1
 PAYLOAD_CG_Z = 106 * IN              # m above ground, seed Table 6-1
+IN_LB_PER_DEG = IN * LBF / math.radians(1.0)      # N m/rad per in-lb/deg
+# auxiliary roll stiffness of a trailing-arm air-suspension axle (arms clamped to the axle twist it in roll),
+# N m/rad per axle: 50,000 in-lb/deg (5.65 kN m/deg), assumed -- see PROVENANCE
+AUX_ROLL_AIR = 50_000 * IN_LB_PER_DEG
 
 
 @dataclass(frozen=True)
@@ -35,6 +40,7 @@ class Tractor:
     drive_damper_spacing: float = 1.0668
     airspring_spacing: float = 0.762
     airspring_motion_ratio: float = 1.9226       # airspring travel / axle travel (trailing arm)
+    aux_roll_stiffness: tuple = (0.0, AUX_ROLL_AIR, AUX_ROLL_AIR)   # N m/rad per axle, beyond the springs
 
 
 @dataclass(frozen=True)
@@ -52,6 +58,7 @@ class Trailer:
     damper_spacing: float = 0.8
     airspring_spacing: float = 1.0
     airspring_motion_ratio: float = 1.0          # airsprings directly between frame and axle
+    aux_roll_stiffness: tuple = (AUX_ROLL_AIR, AUX_ROLL_AIR)         # N m/rad per axle, beyond the springs
 
 
 @dataclass(frozen=True)
@@ -80,6 +87,10 @@ class Vehicle:
 
     def __post_init__(self):
         t, r = self.tractor, self.trailer
+        for name, k in (("tractor.aux_roll_stiffness", t.aux_roll_stiffness),
+                        ("trailer.aux_roll_stiffness", r.aux_roll_stiffness)):
+            for j, kj in enumerate(k):
+                require_range(f"{name}[{j}] (N m/rad)", kj, 0.0, 1e8, "N m/rad")
         for name, v in (("tractor.sprung_mass", t.sprung_mass), ("trailer.tare_mass", r.tare_mass),
                         ("tractor.airspring_motion_ratio", t.airspring_motion_ratio),
                         ("trailer.airspring_motion_ratio", r.airspring_motion_ratio)):
@@ -100,6 +111,15 @@ class Vehicle:
 _ASSUMED_TRAILER_CG = ("assumed: a van trailer's tare mass sits ahead of its tandem (front wall, landing gear, "
                        "floor), here 6.5 m of the 13.3 m kingpin-tandem span, 1.35 m high (box floor ~1.2 m, walls "
                        "and roof above); not in the seed, no published value checked -- replace when one is found")
+_ASSUMED_AUX_ROLL = (
+    "assumed: 50,000 in-lb/deg (5.65 kN m/deg) per axle, the order of the auxiliary roll stiffness that UMTRI "
+    "measured on trailing-arm air suspensions, where the arms clamped to the axle twist it in roll (Fancher, Ervin, "
+    "Winkler, Gillespie 1986, 'A factbook of the mechanical properties of the components for single-unit and "
+    "articulated heavy trucks', UMTRI-86-12, suspension chapter; the table itself was not at hand here, so the value "
+    "is a round figure of that order, not a quoted entry -- check it against the table). The seed gives none. With "
+    "it, the axle/arm assembly carries about 70 % of the suspension roll stiffness and the airsprings the rest. A "
+    "scenario can override it (vehicle.tractor_aux_roll_nm_per_deg, vehicle.trailer_aux_roll_nm_per_deg). Steer "
+    "axle: 0 beyond its leaf springs' vertical rates (assumed)")
 PROVENANCE = {
     "tractor.sprung_mass": "seed Table C-1", "tractor.roll_inertia": "seed Table C-1",
     "tractor.pitch_inertia": "seed Table C-1", "tractor.yaw_inertia": "seed Table C-1",
@@ -111,6 +131,7 @@ PROVENANCE = {
     "tractor.steer_damping": "seed Table C-1", "tractor.steer_damper_spacing": "seed Table C-1",
     "tractor.drive_damping": "seed Table C-1", "tractor.drive_damper_spacing": "seed Table C-1",
     "tractor.airspring_spacing": "seed Table C-1",
+    "tractor.aux_roll_stiffness": _ASSUMED_AUX_ROLL, "trailer.aux_roll_stiffness": _ASSUMED_AUX_ROLL,
     "tractor.airspring_motion_ratio": "seed §4.6: airspring height = 1.9226 x string-pot axle travel (Fig. 4-31); "
                                       "§2.1.1 gives 1.5-2.0 for tractor trailing arms",
     "trailer.tare_mass": "seed Table C-1", "trailer.tare_cg_x": _ASSUMED_TRAILER_CG,

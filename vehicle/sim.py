@@ -64,13 +64,15 @@ class VehicleSim:
                        sl, sr, 0]
             if unit == "tractor" and not air:
                 axle_f += [0.5 * t.steer_spring_spacing, 0.5 * t.steer_damper_spacing, t.steer_damping,
-                           t.steer_spring_rate, 0.5 * self.loads.suspension[name], 1.0, 0.0, 0.0]
+                           t.steer_spring_rate, 0.5 * self.loads.suspension[name], 1.0, 0.0, t.aux_roll_stiffness[0]]
             elif unit == "tractor":
                 axle_f += [0.5 * t.airspring_spacing, 0.5 * t.drive_damper_spacing, t.drive_damping, 0.0, 0.0,
-                           t.airspring_motion_ratio, TRACTOR_AIRSPRING.design_height, 0.0]
+                           t.airspring_motion_ratio, TRACTOR_AIRSPRING.design_height,
+                           t.aux_roll_stiffness[int(name[-1])]]
             else:
                 axle_f += [0.5 * r.airspring_spacing, 0.5 * r.damper_spacing, r.damping, 0.0, 0.0,
-                           r.airspring_motion_ratio, TRAILER_AIRSPRING.design_height, 0.0]
+                           r.airspring_motion_ratio, TRAILER_AIRSPRING.design_height,
+                           r.aux_roll_stiffness[int(name[-1]) - 1]]
         # wheels: body, root, dofs of the chain from the root to the wheel
         wheel_i, wheel_f = [], []
         self.wheels = wheel_names(m)
