@@ -15,6 +15,7 @@ CSV files: comma separated, one header line of column names, SI units (see the c
 exit with status 2 and a one-line message naming the option, its value and the valid range.
 """
 import argparse
+import importlib
 import json
 import math
 import sys
@@ -26,6 +27,8 @@ from pneumatics.airspring import TRACTOR_AIRSPRING
 from pneumatics.gas import Gas
 from pneumatics.units import IN, PSI
 
+# commands that live in their own modules: name -> module with add_parser(subparsers) and main(args) -> status
+COMMANDS = {"plot": "viz.plot"}
 BENCH_NAMES = ("airspring", "valve", "pipe", "half-suspension", "raise-lower")
 AIRSPRING_DEFAULTS = dict(freq=0.25, amp_in=1.0, h0_in=10.5, p0_psig=70.0, ks=2.0)   # = benches.airspring()'s
 # defaults (Table 4-2; checked by tests/test_benches.py), kept here so that --help does not import the solver
@@ -133,7 +136,10 @@ def run_bench(name, out, airspring_kw=None):
 def build_parser():
     p = _Parser(prog="semiroll", description="Roll dynamics of tractor-semitrailers on air suspension: pneumatic "
                                              "component benches (seed chapter 4) and the vehicle model.")
-    sub = p.add_subparsers(dest="command", required=True, metavar="{run,bench,model}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="{" + ",".join(("run", "bench", "model",
+                                                                                   *COMMANDS)) + "}")
+    for module in COMMANDS.values():
+        importlib.import_module(module).add_parser(sub)
     rn = sub.add_parser("run", help="simulate a maneuver (default: 35-mph lane change, full load, BA/BA)",
                         description="Simulate a scenario and write trace.parquet, summary.json and the resolved "
                                     "scenario.toml into --out.")
@@ -188,6 +194,8 @@ def write_model(load, path):
 def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command in COMMANDS:
+        return importlib.import_module(COMMANDS[args.command]).main(args)
     if args.command == "run":
         return _run_command(parser, args)
     if args.command == "model":

@@ -22,6 +22,7 @@ from .paths import lane_change, steady_cornering
 from .scenario import dumps
 
 ROLLOVER_DEG = 20.0       # a unit rolled beyond this has rolled over: the run stops
+SPIN_UP_MARGIN = (2.0, 5.0)   # a wheel whose rim speed exceeds 2 x the vehicle speed + 5 m/s is spinning up
 LIFT_OFF_LTR = 0.999      # |LTR| at which a unit's wheels on one side have all lifted (tilt-table end point)
 
 
@@ -155,10 +156,10 @@ def run(sc, out_dir, progress=True):
             left = sum(f for f, (unit, side) in zip(fz, wheel_side) if unit == u and side == "left")
             right = sum(f for f, (unit, side) in zip(fz, wheel_side) if unit == u and side == "right")
             cols[f"ltr_{u}"].append((right - left) / max(right + left, 1e-9))
-        heights, pressures = sim.spring_heights(), net.spring_pressures
+        heights, forces, pressures = sim.spring_heights(), sim.spring_forces(), net.spring_pressures
         for i, s in enumerate(net.spring_names):
             cols[f"airspring_{s}_pressure_pa"].append(pressures[i])
-            cols[f"airspring_{s}_force_n"].append(net.forces[i])
+            cols[f"airspring_{s}_force_n"].append(forces[i])
             cols[f"airspring_{s}_height_m"].append(heights[i])
         for j, vname in enumerate(net.valve_names):
             cols[f"valve_{vname}_mdot_kgps"].append(net.valve_flows[j])
@@ -176,6 +177,12 @@ def run(sc, out_dir, progress=True):
             break
         if abs(cols["tractor_roll_deg"][-1]) > ROLLOVER_DEG or abs(cols["trailer_roll_deg"][-1]) > ROLLOVER_DEG:
             status = f"rollover at t = {d.time:.3f} s"
+            break
+        rim = np.abs(sim.wheel_rim_speeds())
+        v_ref = SPIN_UP_MARGIN[0] * abs(cols["speed_mps"][-1]) + SPIN_UP_MARGIN[1]
+        if rim.max() > v_ref:
+            status = (f"wheel {sim.wheels[int(rim.argmax())]} spinning up at t = {d.time:.3f} s: rim speed "
+                      f"{rim.max():.1f} m/s against {v_ref:.1f} m/s allowed")
             break
     if bar is not None:
         bar.close()
@@ -200,6 +207,8 @@ def _summary(sc, tr, status, wall):
     t = tr["time_s"]
     sim_s = float(t[-1]) if t.size else 0.0
     s = {"status": status, "simulated_s": sim_s, "wall_s": wall, "realtime_factor": sim_s / wall if wall else 0.0}
+    if not t.size:       # stopped before the first sample: no metrics
+        return s
     s["peak_roll_deg"] = {u: float(np.max(np.abs(tr[f"{u}_roll_deg"]))) for u in ("tractor", "trailer")}
     s["p2p_roll_deg"] = {u: float(np.ptp(tr[f"{u}_roll_deg"])) for u in ("tractor", "trailer")}
     if sc["maneuver"]["kind"] == "steady_cornering":

@@ -1,5 +1,6 @@
 """`semiroll run`: scenario validation, output files, reproducibility from the resolved scenario."""
 import json
+from pathlib import Path
 
 import numpy as np
 import pyarrow.parquet as pq
@@ -8,6 +9,8 @@ import pytest
 from maneuvers.cli import main
 from maneuvers.run import run
 from maneuvers.scenario import ScenarioError, load, resolve
+
+SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
 
 def test_bad_scenarios_name_the_field(tmp_path):
@@ -80,3 +83,42 @@ def test_tilt_table_static_rollover_threshold_of_the_loaded_van(tmp_path):
     tr = pq.read_table(tmp_path / "trace.parquet").to_pydict()
     assert tr["tilt_ay_g"][-1] == pytest.approx(srt["ay_g"], rel=1e-7)     # float32 trace
     assert abs(tr["ltr_trailer"][-1]) >= 0.999
+
+
+def test_rollover_stops_with_status_keeps_partial_trace_and_exits_nonzero(tmp_path):
+    """45 mph on R = 262.5 ft asks for 0.51 g, beyond the loaded trailer's ~0.34 g threshold."""
+    code = main(["run", str(SCENARIOS / "steady_cornering_28mph.toml"), "--set", "maneuver.speed_mph=45",
+                 "--set", "maneuver.duration_s=20", "--out", str(tmp_path)])
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert code == 1 and s["status"].startswith("rollover at t = ")
+    t = pq.read_table(tmp_path / "trace.parquet").column("time_s").to_numpy()
+    assert 2.0 < t[-1] < 20.0 and s["simulated_s"] == pytest.approx(t[-1])
+    assert max(s["peak_roll_deg"].values()) >= 20.0
+
+
+def test_a_wheel_spinning_up_stops_the_run(tmp_path, monkeypatch):
+    import maneuvers.run as R
+    build = R.build
+
+    def spun(sc):
+        sim, path, speed = build(sc)
+        sim.data.qvel[sim.spin_dofs[5]] = 200.0          # rad/s: rim speed ~100 m/s at 15.6 m/s road speed
+        return sim, path, speed
+    monkeypatch.setattr(R, "build", spun)
+    s = R.run(resolve(None, ["maneuver.duration_s=2"]), tmp_path, progress=False)
+    assert s["status"].startswith("wheel tractor_a1_") and "spinning up at t = 0.000 s" in s["status"]
+
+
+def test_trace_airspring_forces_are_the_applied_eq16_forces(tmp_path):
+    """Each sample's force column equals (p - p_atm) A_e(h) (eq. 16) from its own pressure and height columns, and
+    the forces move during the lane change (they are the callback's live forces, not the start values)."""
+    from pneumatics.airspring import TRACTOR_AIRSPRING, TRAILER_AIRSPRING, area
+    from pneumatics.gas import Gas
+    run(resolve(None, ["maneuver.duration_s=8"]), tmp_path, progress=False)
+    tr = pq.read_table(tmp_path / "trace.parquet").to_pydict()
+    for unit, spring in (("tractor", TRACTOR_AIRSPRING), ("trailer", TRAILER_AIRSPRING)):
+        name = f"airspring_{unit}_a1_right"
+        p, h, f = (np.array(tr[f"{name}_{q}"], np.float64) for q in ("pressure_pa", "height_m", "force_n"))
+        expect = (p - Gas().p_atm) * np.array([area(spring.coeffs(), x) for x in h])
+        assert np.allclose(f, expect, rtol=2e-6, atol=0.05)          # float32 columns
+        assert np.ptp(f) > 0.05 * f[0]

@@ -76,6 +76,7 @@ class VehicleSim:
         # wheels: body, root, dofs of the chain from the root to the wheel
         wheel_i, wheel_f = [], []
         self.wheels = wheel_names(m)
+        self.spin_dofs = np.array([m.joint(w.replace("_wheel", "_spin")).dofadr[0] for w in self.wheels])
         for wname in self.wheels:
             b = m.body(wname).id
             chain = []
@@ -163,15 +164,24 @@ class VehicleSim:
         """(steer command rad, speed-error integral, path index, front-axle path error m, its integral)."""
         return tuple(self.out[-C.N_DRV_STATE:])
 
+    def wheel_rim_speeds(self):
+        """Spin rate x tire radius of each wheel (m/s), in self.wheels order."""
+        return self.data.qvel[self.spin_dofs] * self.vf[self.vi[C.I_FDRV] + 3]
+
     def set_speed(self, speed):
         """Start moving at `speed` (m/s): body velocity along the tractor heading, wheels rolling."""
-        m, d = self.model, self.data
+        d = self.data
         d.qvel[0] = speed
         r = self.vf[self.vi[C.I_FDRV] + 3]
-        for w in self.wheels:
-            d.qvel[m.joint(w.replace("_wheel", "_spin")).dofadr[0]] = speed / r
+        d.qvel[self.spin_dofs] = speed / r
 
     def spring_heights(self):
         """Airspring heights (m) the callback last used, in the network's spring order."""
         o = C.O_FZ + 3 * len(self.wheels)
         return self.out[o:o + len(self.net.spring_names)].copy()
+
+    def spring_forces(self):
+        """Airspring forces (N, eq. 16) the callback last applied, in the network's spring order."""
+        ns = len(self.net.spring_names)
+        o = C.O_FZ + 3 * len(self.wheels) + 2 * ns
+        return self.out[o:o + ns].copy()
