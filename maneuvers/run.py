@@ -88,7 +88,11 @@ def run(sc, out_dir, progress=True):
     n_samples = int(round(sc["maneuver"]["duration_s"] / (every * dt)))
     units = {"tractor": m.body("tractor").id, "trailer": m.body("trailer_body").id}
     yaw_q = m.joint("fifth_wheel_yaw").qposadr[0]
-    wheel_side = [(w.split("_a")[0], w.split("_")[2]) for w in sim.wheels]
+    axle_sides = [f"{a}_{side}" for a in AXLES for side in ("left", "right")]
+    # tire loads (per wheel) -> per axle side; per unit side from those
+    to_axle_side = np.array([[w.startswith(f"{a}_") for w in sim.wheels] for a in axle_sides], np.float64)
+    unit_side = {u: [[i for i, a in enumerate(axle_sides) if a.startswith(u) and a.endswith(side)]
+                     for side in ("left", "right")] for u in units}
     cols = {k: [] for k in ("time_s", "speed_mps", "steer_deg", "path_error_m", "articulation_deg",
                             "air_supplied_kg", "air_exhausted_kg")}
     for u in units:
@@ -100,9 +104,8 @@ def run(sc, out_dir, progress=True):
             cols[f"airspring_{s}_{q}"] = []
     for vname in net.valve_names:
         cols[f"valve_{vname}_mdot_kgps"] = []
-    for a in AXLES:
-        for side in ("left", "right"):
-            cols[f"fz_{a}_{side}_n"] = []
+    for a in axle_sides:
+        cols[f"fz_{a}_n"] = []
     tilt = sc["maneuver"]["kind"] == "tilt_table"
     if tilt:
         cols["tilt_ay_g"] = []
@@ -128,7 +131,7 @@ def run(sc, out_dir, progress=True):
         if not np.all(np.isfinite(d.qpos)):
             status = f"non-finite vehicle state at t = {d.time:.3f} s"
             break
-        fz = sim.tire_loads()
+        fz = to_axle_side @ sim.tire_loads()
         cols["time_s"].append(d.time)
         qpos.append(d.qpos.copy())
         drv = sim.driver_state()
@@ -153,8 +156,7 @@ def run(sc, out_dir, progress=True):
             cols[f"{u}_roll_rate_dps"].append(rr)
             cols[f"{u}_pitch_deg"].append(math.degrees(pitch))
             cols[f"{u}_ay_g"].append(ay)
-            left = sum(f for f, (unit, side) in zip(fz, wheel_side) if unit == u and side == "left")
-            right = sum(f for f, (unit, side) in zip(fz, wheel_side) if unit == u and side == "right")
+            left, right = (fz[i].sum() for i in unit_side[u])
             cols[f"ltr_{u}"].append((right - left) / max(right + left, 1e-9))
         heights, forces, pressures = sim.spring_heights(), sim.spring_forces(), net.spring_pressures
         for i, s in enumerate(net.spring_names):
@@ -163,10 +165,8 @@ def run(sc, out_dir, progress=True):
             cols[f"airspring_{s}_height_m"].append(heights[i])
         for j, vname in enumerate(net.valve_names):
             cols[f"valve_{vname}_mdot_kgps"].append(net.valve_flows[j])
-        for a in AXLES:
-            for side in ("left", "right"):
-                cols[f"fz_{a}_{side}_n"].append(
-                    sum(f for f, w in zip(fz, sim.wheels) if w.startswith(a + "_" + side)))
+        for a, f in zip(axle_sides, fz):
+            cols[f"fz_{a}_n"].append(f)
         if tilt:
             cols["tilt_ay_g"].append(-m.opt.gravity[1] / -m.opt.gravity[2])
         if bar is not None:
