@@ -28,7 +28,7 @@ from pneumatics.gas import Gas
 from pneumatics.units import IN, PSI
 
 # commands that live in their own modules: name -> module with add_parser(subparsers) and main(args) -> status
-COMMANDS = {"plot": "viz.plot"}
+COMMANDS = {"plot": "viz.plot", "replay": "viz.replay"}
 BENCH_NAMES = ("airspring", "valve", "pipe", "half-suspension", "raise-lower")
 AIRSPRING_DEFAULTS = dict(freq=0.25, amp_in=1.0, h0_in=10.5, p0_psig=70.0, ks=2.0)   # = benches.airspring()'s
 # defaults (Table 4-2; checked by tests/test_benches.py), kept here so that --help does not import the solver
@@ -147,6 +147,7 @@ def build_parser():
     rn.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                     help="override a scenario field (repeatable), e.g. --set vehicle.load=half")
     rn.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing)")
+    rn.add_argument("--rrd", action="store_true", help="also write DIR/replay.rrd (Rerun replay; see semiroll replay)")
     mdl = sub.add_parser("model", help="write the assembled tractor-semitrailer MJCF (opens in MuJoCo's viewer)",
                          description="Assemble the tractor-semitrailer from mjcf/ and the parameter set and write "
                                      "it as one MJCF file.")
@@ -181,7 +182,14 @@ def _run_command(parser, args):
     print(f"run: {summary['status']}; {summary['simulated_s']:.1f} s simulated in {summary['wall_s']:.1f} s "
           f"({summary['realtime_factor']:.0f}x real time); peak roll tractor "
           f"{summary['peak_roll_deg']['tractor']:.2f} deg, trailer {summary['peak_roll_deg']['trailer']:.2f} deg; "
-          f"wrote {args.out}/trace.parquet, summary.json, scenario.toml")
+          f"wrote {args.out}/trace.parquet, poses.parquet, summary.json, scenario.toml")
+    if "static_rollover_threshold" in summary:
+        srt = summary["static_rollover_threshold"]
+        print("run: no unit lifted its wheels within maneuver.duration_s" if srt is None else
+              f"run: static rollover threshold {srt['ay_g']:.3f} g ({srt['unit']} lifts first)")
+    if args.rrd:
+        from viz.replay import write_rrd
+        print(f"run: wrote {write_rrd(args.out)}")
     return 0 if summary["status"] == "ok" else 1
 
 

@@ -14,12 +14,10 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from pneumatics.units import FT, G0, MPH
-from vehicle.parameters import Payload, Tractor, Trailer, Vehicle
+from pneumatics.units import G0
 from vehicle.sim import AXLES, VehicleSim
 
-from .paths import lane_change, steady_cornering
-from .scenario import dumps
+from .scenario import dumps, scenario_path, scenario_vehicle
 
 ROLLOVER_DEG = 20.0       # a unit rolled beyond this has rolled over: the run stops
 SPIN_UP_MARGIN = (2.0, 5.0)   # a wheel whose rim speed exceeds 2 x the vehicle speed + 5 m/s is spinning up
@@ -31,30 +29,6 @@ def tilt_gravity(tan_theta):
     at a_y / g = tan theta (the tilt-table SRT measure, Winkler & Fancher, UMTRI)."""
     c = 1.0 / math.sqrt(1.0 + tan_theta ** 2)
     return np.array([0.0, -G0 * tan_theta * c, -G0 * c])
-
-
-def scenario_vehicle(sc):
-    """The Vehicle (parameter set with its payload) of a resolved scenario."""
-    v = sc["vehicle"]
-    mass = v["payload_kg"] if v["load"] == "custom" else Payload.named(v["load"]).mass
-    k_t, k_r = (math.degrees(v[f"{u}_aux_roll_nm_per_deg"]) for u in ("tractor", "trailer"))   # N m/rad
-    return Vehicle(tractor=Tractor(aux_roll_stiffness=(0.0, k_t, k_t)), trailer=Trailer(aux_roll_stiffness=(k_r, k_r)),
-                   payload=Payload(mass=mass, lateral_offset=v["payload_offset_m"]))
-
-
-def scenario_path(sc):
-    """(speed m/s, reference Path) of a resolved scenario; (0, None) on the tilt table (no driver)."""
-    mv = sc["maneuver"]
-    speed = mv["speed_mph"] * MPH
-    if mv["kind"] == "tilt_table":
-        return 0.0, None
-    if mv["kind"] == "lane_change":
-        path = lane_change(speed, mv["offset_m"], mv["transition_m"] or None, lead_in=mv["lead_in_m"],
-                           lead_out=speed * mv["duration_s"])
-    else:
-        path = steady_cornering(mv["radius_ft"] * FT, mv["straight_ft"] * FT, mv["direction"], mv["clothoid_m"],
-                                arc_angle=max(2 * np.pi, speed * mv["duration_s"] / (mv["radius_ft"] * FT)))
-    return speed, path
 
 
 def build(sc):

@@ -18,7 +18,12 @@ allowed. `resolve` returns the complete scenario (every default filled in), whic
 import math
 import tomllib
 
-from vehicle.parameters import AUX_ROLL_AIR
+import numpy as np
+
+from pneumatics.units import FT, MPH
+from vehicle.parameters import AUX_ROLL_AIR, Payload, Tractor, Trailer, Vehicle
+
+from .paths import lane_change, steady_cornering
 
 AUX_ROLL_DEG = AUX_ROLL_AIR * math.pi / 180.0     # N m/deg
 
@@ -125,3 +130,27 @@ def dumps(scenario):
             lines.append(f'{key} = "{value}"' if isinstance(value, str) else f"{key} = {value!r}")
         lines.append("")
     return "\n".join(lines)
+
+
+def scenario_vehicle(sc):
+    """The Vehicle (parameter set with its payload) of a resolved scenario."""
+    v = sc["vehicle"]
+    mass = v["payload_kg"] if v["load"] == "custom" else Payload.named(v["load"]).mass
+    k_t, k_r = (math.degrees(v[f"{u}_aux_roll_nm_per_deg"]) for u in ("tractor", "trailer"))   # N m/rad
+    return Vehicle(tractor=Tractor(aux_roll_stiffness=(0.0, k_t, k_t)), trailer=Trailer(aux_roll_stiffness=(k_r, k_r)),
+                   payload=Payload(mass=mass, lateral_offset=v["payload_offset_m"]))
+
+
+def scenario_path(sc):
+    """(speed m/s, reference Path) of a resolved scenario; (0, None) on the tilt table (no driver)."""
+    mv = sc["maneuver"]
+    speed = mv["speed_mph"] * MPH
+    if mv["kind"] == "tilt_table":
+        return 0.0, None
+    if mv["kind"] == "lane_change":
+        path = lane_change(speed, mv["offset_m"], mv["transition_m"] or None, lead_in=mv["lead_in_m"],
+                           lead_out=speed * mv["duration_s"])
+    else:
+        path = steady_cornering(mv["radius_ft"] * FT, mv["straight_ft"] * FT, mv["direction"], mv["clothoid_m"],
+                                arc_angle=max(2 * np.pi, speed * mv["duration_s"] / (mv["radius_ft"] * FT)))
+    return speed, path

@@ -1,0 +1,178 @@
+"""Rerun replay (viz/replay.py): entity paths, the .rrd read back (a scalar channel bit for bit, the blueprint, a body
+pose against MuJoCo's kinematics), the CLI handler, and a headless screenshot when a Vulkan renderer exists."""
+import argparse
+import ctypes.util
+import glob
+import os
+
+import mujoco
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+from rerun.chunk import RrdReader
+
+from maneuvers.run import run
+from maneuvers.scenario import load, resolve, scenario_vehicle
+from vehicle.model import build_model
+from viz import replay
+
+
+@pytest.fixture(scope="session")
+def run_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("replay_run")
+    # 10-m lead-in: the lane change starts at 0.6 s, so the 2-s trace has roll in it
+    run(resolve(None, ["maneuver.duration_s=2", "maneuver.lead_in_m=10"]), out, progress=False)
+    return out
+
+
+@pytest.fixture(scope="session")
+def rrd(run_dir):
+    return replay.write_rrd(run_dir)
+
+
+def temporal(rrd, entity, component):
+    """(sim_time in ns, values (n, ...)) of one component of one entity, sorted by time."""
+    store = RrdReader(rrd).stream().filter(content=entity, is_static=False).collect()
+    table = store.reader(replay.TIMELINE).to_arrow_table()
+    times = table[replay.TIMELINE].cast(pa.int64()).to_numpy()
+    values = np.array(table[f"{entity}:{component}"].to_pylist())[:, 0]   # one instance per row
+    order = np.argsort(times)
+    return times[order], values[order]
+
+
+def test_entity_paths():
+    expected = {"trailer_roll_deg": "/roll/trailer", "tractor_roll_rate_dps": "/roll_rate/tractor",
+                "tractor_pitch_deg": "/pitch/tractor", "trailer_ay_g": "/ay/trailer", "ltr_tractor": "/ltr/tractor",
+                "airspring_trailer_a2_right_pressure_pa": "/pressure/trailer/a2/right",
+                "airspring_tractor_a1_left_force_n": "/airspring_force/tractor/a1/left",
+                "airspring_tractor_a1_left_height_m": "/airspring_height/tractor/a1/left",
+                "valve_trailer_left_mdot_kgps": "/valve_flow/trailer/left",
+                "fz_tractor_a0_right_n": "/tire_load/tractor/a0/right", "air_supplied_kg": "/air/supplied",
+                "air_exhausted_kg": "/air/exhausted", "path_error_m": "/path_error", "steer_deg": "/steer",
+                "speed_mps": "/speed", "articulation_deg": "/articulation",
+                "brake_pressure_pa": "/other/brake_pressure_pa"}
+    assert {c: replay.entity_path(c) for c in expected} == expected
+
+
+def test_every_trace_channel_is_logged_and_one_round_trips_exactly(run_dir, rrd):
+    trace = pq.read_table(run_dir / "trace.parquet")
+    times, values = temporal(rrd, "/roll/trailer", "Scalars:scalars")
+    assert times.size == trace.num_rows == 201
+    assert np.array_equal(times, np.round(trace["time_s"].to_numpy() * 1e9).astype(np.int64))
+    roll = trace["trailer_roll_deg"].to_numpy()
+    assert roll.dtype == np.float32 and np.ptp(roll) > 0.1
+    assert np.array_equal(values, roll.astype(np.float64))
+    logged = {c.entity_path for c in RrdReader(rrd).stream().filter(components="Scalars:scalars")}
+    assert logged == {replay.entity_path(c) for c in trace.column_names if c != "time_s"}
+    assert len(logged) == trace.num_columns - 1 == 54
+
+
+def test_blueprint_is_stored_in_the_file(rrd):
+    reader = RrdReader(rrd)
+    assert len(reader.recordings()) == 1 and len(reader.blueprints()) == 1
+    origins = {}
+    for chunk in reader.stream(store=reader.blueprints()[0]):
+        batch = chunk.to_record_batch()
+        if "ViewBlueprint:space_origin" in batch.schema.names:
+            kinds = batch["ViewBlueprint:class_identifier"].to_pylist()[0]
+            origins[batch["ViewBlueprint:space_origin"].to_pylist()[0][0]] = kinds[0]
+    assert origins["/follow"] == "3D"
+    for origin in ("/roll", "/pressure", "/valve_flow", "/ltr"):
+        assert origins[origin] == "TimeSeries"
+
+
+def test_body_pose_is_mujocos_kinematics(run_dir, rrd):
+    _, m = build_model(scenario_vehicle(load(run_dir / "scenario.toml")))
+    poses = pq.read_table(run_dir / "poses.parquet")
+    qpos = np.column_stack([poses[f"qpos_{i}"].to_numpy() for i in range(m.nq)])
+    d = mujoco.MjData(m)
+    for body in ("trailer_body", "tractor_a1_left_outer_wheel"):
+        _, translation = temporal(rrd, f"/vehicle/{body}", "Transform3D:translation")
+        _, quaternion = temporal(rrd, f"/vehicle/{body}", "Transform3D:quaternion")
+        assert translation.shape == (poses.num_rows, 3)
+        for k in (0, poses.num_rows // 2, poses.num_rows - 1):
+            d.qpos[:] = qpos[k]
+            mujoco.mj_kinematics(m, d)
+            b = m.body(body).id
+            assert np.array_equal(translation[k], d.xpos[b].astype(np.float32))             # Vec3D is float32
+            assert np.array_equal(quaternion[k], d.xquat[b][[1, 2, 3, 0]].astype(np.float32))   # xyzw
+    assert translation[-1][0] > 25.0            # 2 s at 35 mph: the wheel moved forward
+
+
+def static(rrd, entity):
+    """{component: value of the first instance} of a static entity."""
+    row = RrdReader(rrd).stream().filter(content=entity).collect().reader(None).to_arrow_table().to_pylist()[0]
+    return {k.removeprefix(entity + ":").split(":")[1]: np.array(v[0]) for k, v in row.items() if v is not None}
+
+
+def test_geoms_are_the_mjcf_geoms_in_the_body_frame(run_dir, rrd):
+    v = scenario_vehicle(load(run_dir / "scenario.toml"))
+    _, m = build_model(v)
+    box = static(rrd, "/vehicle/trailer_body/box")
+    g = m.geom("trailer_box").id
+    assert np.allclose(box["half_sizes"], m.geom_size[g], rtol=1e-6)
+    assert np.allclose(box["centers"], m.geom_pos[g], rtol=1e-6)
+    axle = static(rrd, "/vehicle/tractor_a0/capsule")         # MJCF fromto (0, -track/2, 0) .. (0, track/2, 0)
+    end = np.empty(3)
+    mujoco.mju_rotVecQuat(end, np.array([0.0, 0.0, axle["lengths"]]), axle["quaternions"][[3, 0, 1, 2]])
+    ends = np.sort(np.stack([axle["translations"], axle["translations"] + end])[:, 1])
+    half_track = 0.5 * v.tractor.track[0]
+    assert np.allclose(ends, [-half_track, half_track], atol=1e-6) and axle["radii"] == pytest.approx(0.06)
+    wheel = static(rrd, "/vehicle/tractor_a0_left_wheel/cylinder")   # axis along y: quaternion about x by 90 deg
+    assert np.allclose(wheel["quaternions"], [np.sqrt(0.5), 0, 0, np.sqrt(0.5)], atol=1e-7)
+    assert wheel["radii"] == pytest.approx(m.geom_size[m.geom_bodyid == m.body("tractor_a0_left_wheel").id][0, 0])
+
+
+def _args(*argv):
+    parser = argparse.ArgumentParser()
+    replay.add_parser(parser.add_subparsers(dest="command"))
+    return parser.parse_args(["replay", *map(str, argv)])
+
+
+def test_cli_missing_run_dir_is_a_one_line_error(tmp_path, capsys):
+    missing = tmp_path / "nope"
+    assert replay.main(_args(missing)) == 2
+    err = capsys.readouterr().err
+    assert str(missing / "trace.parquet") in err and "Traceback" not in err
+    with pytest.raises(replay.ReplayError, match="nope"):
+        replay.write_rrd(missing)
+
+
+def test_cli_rewrites_a_stale_rrd_and_says_how_to_open_it(run_dir, tmp_path, monkeypatch, capsys):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    out = tmp_path / "r.rrd"
+    assert replay.main(_args(run_dir, "--out", out)) == 0
+    assert out.is_file() and "rerun " + str(out) in capsys.readouterr().out
+    trace = run_dir / "trace.parquet"
+    os.utime(out, ns=(trace.stat().st_mtime_ns + 10**9,) * 2)         # newer than the trace: kept
+    assert replay.main(_args(run_dir, "--out", out)) == 0
+    assert "wrote" not in capsys.readouterr().out
+    os.utime(out, ns=(trace.stat().st_mtime_ns - 10**9,) * 2)         # older than the trace: rewritten
+    assert replay.main(_args(run_dir, "--out", out)) == 0
+    assert f"wrote {out}" in capsys.readouterr().out and out.stat().st_mtime_ns > trace.stat().st_mtime_ns
+
+
+def _renderer_missing():
+    if ctypes.util.find_library("vulkan") is None:
+        return "libvulkan.so.1 not found (apt-get install libvulkan1 mesa-vulkan-drivers)"
+    if not glob.glob("/usr/share/vulkan/icd.d/lvp_icd*.json"):
+        return "no lavapipe Vulkan ICD in /usr/share/vulkan/icd.d (apt-get install mesa-vulkan-drivers)"
+    try:
+        replay._rerun_exe()
+    except replay.ReplayError as e:
+        return str(e)
+    return None
+
+
+RENDERER_MISSING = _renderer_missing()
+
+
+@pytest.mark.skipif(RENDERER_MISSING is not None, reason=RENDERER_MISSING or "")
+def test_headless_screenshot(rrd, tmp_path):
+    from PIL import Image
+    png = replay.screenshot(rrd, tmp_path / "shot.png", time_s=1.5, size="640x360")
+    image = np.asarray(Image.open(png).convert("RGB"), dtype=float)
+    assert image.shape == (360, 640, 3)
+    assert image.var() > 100.0
