@@ -84,6 +84,7 @@ def run(sc, out_dir, progress=True):
     if tilt:
         cols["tilt_ay_g"] = []
     srt = None
+    min_tire = math.inf
     qpos = []
     vel6 = np.zeros(6)
     prev = {}
@@ -105,7 +106,9 @@ def run(sc, out_dir, progress=True):
         if not np.all(np.isfinite(d.qpos)):
             status = f"non-finite vehicle state at t = {d.time:.3f} s"
             break
-        fz = to_axle_side @ sim.tire_loads()
+        tires = sim.tire_loads()
+        min_tire = min(min_tire, float(tires.min()))
+        fz = to_axle_side @ tires
         cols["time_s"].append(d.time)
         qpos.append(d.qpos.copy())
         drv = sim.driver_state()
@@ -165,6 +168,8 @@ def run(sc, out_dir, progress=True):
     n = min(len(v) for v in trace.values())
     trace = {k: v[:n] for k, v in trace.items()}
     summary = _summary(sc, trace, status, wall)
+    if trace["time_s"].size:
+        summary["min_tire_load_n"] = min_tire
     if tilt:
         summary["static_rollover_threshold"] = srt     # None: no unit lifted its wheels within duration_s
     _write_trace(out / "trace.parquet", trace)

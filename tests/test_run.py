@@ -50,6 +50,9 @@ def test_run_writes_trace_summary_and_reproducible_scenario(tmp_path):
     t2 = pq.read_table(tmp_path / "b" / "trace.parquet")
     assert t1.equals(t2)
     assert json.loads((tmp_path / "b" / "summary.json").read_text())["peak_roll_deg"] == s2["peak_roll_deg"]
+    # the lightest tire carries at most the lightest axle side's load
+    fz_min = min(t1.column(c).to_numpy().min() for c in t1.column_names if c.startswith("fz_"))
+    assert 0.0 < s1["min_tire_load_n"] <= fz_min
 
 
 def test_mirrored_lane_changes_give_mirrored_roll(tmp_path):
