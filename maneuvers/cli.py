@@ -28,7 +28,7 @@ from pneumatics.gas import Gas
 from pneumatics.units import IN, PSI
 
 # commands that live in their own modules: name -> module with add_parser(subparsers) and main(args) -> status
-COMMANDS = {"plot": "viz.plot", "replay": "viz.replay"}
+COMMANDS = {"plot": "viz.plot", "replay": "viz.replay", "sweep": "maneuvers.sweep"}
 BENCH_NAMES = ("airspring", "valve", "pipe", "half-suspension", "raise-lower")
 AIRSPRING_DEFAULTS = dict(freq=0.25, amp_in=1.0, h0_in=10.5, p0_psig=70.0, ks=2.0)   # = benches.airspring()'s
 # defaults (Table 4-2; checked by tests/test_benches.py), kept here so that --help does not import the solver
