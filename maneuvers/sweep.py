@@ -542,7 +542,17 @@ def _drive(todo, runs, out, executor, own, workers, limit, task, result, bar):
             alone = bool(suspects) or any(s for _, s in inflight.values())
             while (suspects or queue) and len(inflight) < (1 if alone else limit):
                 point, suspect = (suspects.popleft(), True) if suspects else (queue.popleft(), False)
-                inflight[pool.submit(task, point.run_id, point.scenario)] = (point, suspect)
+                try:
+                    fut = pool.submit(task, point.run_id, point.scenario)
+                except cf.BrokenExecutor:       # a worker died since the last wait: its futures fail below
+                    if not own:
+                        raise
+                    (suspects if suspect else queue).appendleft(point)
+                    if not inflight:            # nothing left to collect the death from: renew the pool now
+                        pool.shutdown(wait=True, cancel_futures=True)
+                        pool = local_executor(workers)
+                    break
+                inflight[fut] = (point, suspect)
                 if suspect:
                     break
             done, _ = cf.wait(inflight, return_when=cf.FIRST_COMPLETED)
