@@ -27,7 +27,7 @@ def main(batches=15, steps=2000):
     sim.set_speed(v)
     m, d = sim.model, sim.data
     raw = mujoco.MjData(m)
-    mujoco.mj_step(m, d, 500)      # warm-up (compiles nothing new: the callback is compiled at import)
+    mujoco.mj_step(m, d, 500)      # warm-up (compiles nothing new: the callback is compiled or loaded at import)
     coupled, floor = [], []
     for _ in range(batches):
         native.install_passive(vehicle_passive)

@@ -97,3 +97,19 @@ def test_one_native_callback_per_process_is_enforced():
     r.close()
     sim = VehicleSim()          # fine once the rig is gone
     assert sim.status == 0
+
+
+def test_a_cached_callback_finds_the_registry_of_a_new_process():
+    """The compiled callbacks refer to the registry through a linker symbol, not a baked-in address: a process
+    that loads them from numba's cache (cache_hits > 0) still finds its own simulations (equilibrium holds,
+    one advance per step) although its registry lives at another address."""
+    import subprocess
+    import sys
+    code = ("import mujoco; from vehicle.rig import AirspringRig, O_ADVANCES, rig_passive; r = AirspringRig(); "
+            "mujoco.mj_step(r.model, r.data, 500); "
+            "print(rig_passive.cache_hits, r.out[O_ADVANCES], abs(r.data.qpos[0]) < 1e-9)")
+    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+            for _ in range(2)]
+    assert runs[1][0] != "0", "the second process compiled the callback instead of loading it from the cache"
+    for hits, advances, level in runs:
+        assert float(advances) == 499 and level == "True"

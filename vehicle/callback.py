@@ -58,7 +58,7 @@ O_FZ = 3            # then (Fz, Fx, Fy) per wheel, spring heights, rates, forces
                     # relaxed slips (sx', sy') per wheel -- state: saved and restored with the run
 
 
-@nb.cfunc(types.void(types.voidptr, types.voidptr))
+@nb.cfunc(types.void(types.voidptr, types.voidptr), cache=True)
 def vehicle_passive(m, d):
     da = native.voidptr_address(d)
     ca = native.lookup(da)

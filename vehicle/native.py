@@ -11,30 +11,33 @@ Python at all, but it must find everything itself:
   `buffer` (`mjtNum time; mjtNum energy[2]; void* buffer;`), checked with a sentinel value. Nothing is
   hard-coded, so a MuJoCo version that reorders fields still works or fails loudly.
 * its run context (the arrays it reads and writes: pneumatic state, parameters, outputs), looked up by the
-  mjData address in REGISTRY, a fixed-size int64 table allocated once per process whose address is compiled
-  into the callback as a constant (numba freezes globals at compile time, so the table's address -- not its
-  contents -- is what the callback captures). Unknown mjData pointers (other models in the same process) are
-  ignored safely.
+  mjData address in REGISTRY, a fixed-size int64 table allocated once per process. The callback reaches the
+  table through the external symbol REGISTRY_SYMBOL, which this module binds to the table's address in LLVM's
+  symbol table (llvmlite add_symbol) at import; compiled code refers to the symbol, not to the address, so a
+  callback cached by one process links to the next process's table when it is loaded. Unknown mjData pointers
+  (other models in the same process) are ignored safely.
 
 All raw pointer work is confined to this module; `as_array` is the only way kernels turn an address into an
-array, always with an explicit length. The functions here are compiled per process and never cached: they
-embed REGISTRY's address.
+array, always with an explicit length.
 """
 import ctypes
 import re
 import weakref
 from pathlib import Path
 
+import llvmlite.binding as llvm
 import mujoco
 import numba as nb
 import numpy as np
+from llvmlite import ir
 from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
 REGISTRY_ROWS = 256          # live (mjData, context) registrations at once
 REGISTRY = np.zeros((REGISTRY_ROWS, 2), np.int64)   # (mjData address, context-array address); 0 = free
-REGISTRY_ADDRESS = REGISTRY.ctypes.data
+REGISTRY_SYMBOL = "semiroll_native_registry"
+llvm.add_symbol(REGISTRY_SYMBOL, REGISTRY.ctypes.data)
 TIME_SENTINEL = 12345.678901234567
 
 
@@ -44,6 +47,18 @@ def _address_to_voidptr(typingctx, address):
     def codegen(context, builder, signature, args):
         return builder.inttoptr(args[0], cgutils.voidptr_t)
     return types.voidptr(types.int64), codegen
+
+
+@intrinsic
+def _registry_address(typingctx):
+    """Address of REGISTRY, through the external symbol REGISTRY_SYMBOL (numba intrinsic)."""
+    def codegen(context, builder, signature, args):
+        gv = builder.module.globals.get(REGISTRY_SYMBOL)
+        if gv is None:
+            gv = ir.GlobalVariable(builder.module, ir.IntType(64), name=REGISTRY_SYMBOL)
+            gv.linkage = "external"
+        return builder.ptrtoint(gv, cgutils.intp_t)
+    return types.int64(), codegen
 
 
 @nb.njit(inline="always")
@@ -174,7 +189,7 @@ def sim_time(d_address, time_word):
 @nb.njit(inline="always")
 def lookup(d_address):
     """Context-array address registered for this mjData, or 0."""
-    reg = as_array(REGISTRY_ADDRESS, 2 * REGISTRY_ROWS, np.int64)
+    reg = as_array(_registry_address(), 2 * REGISTRY_ROWS, np.int64)
     for i in range(REGISTRY_ROWS):
         if reg[2 * i] == d_address:
             return reg[2 * i + 1]

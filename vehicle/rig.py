@@ -37,7 +37,7 @@ O_LAST_T, O_STATUS, O_H, O_HD, O_FORCE, O_HDESIGN, O_ADVANCES = range(7)
 N_OUT = 7
 
 
-@nb.cfunc(types.void(types.voidptr, types.voidptr))
+@nb.cfunc(types.void(types.voidptr, types.voidptr), cache=True)
 def rig_passive(m, d):
     da = native.voidptr_address(d)
     ca = native.lookup(da)
