@@ -115,7 +115,7 @@ def run(sc, out_dir, progress=True):
         cols["steer_deg"].append(math.degrees(drv[0]))
         cols["path_error_m"].append(drv[3])
         cols["articulation_deg"].append(math.degrees(d.qpos[yaw_q]))
-        cols["air_supplied_kg"].append(float(net.valve_supplied.sum()))
+        cols["air_supplied_kg"].append(float(net.check_supplied.sum()))    # drawn from the tanks
         cols["air_exhausted_kg"].append(float(net.valve_exhausted.sum()))
         for u, b in units.items():
             roll, pitch = _roll_pitch(d.xmat[b])

@@ -217,6 +217,7 @@ class Network:
         self.forces = np.zeros(ns)
         self._fill = np.array([k for k, d in enumerate(br) if d["kind"] == S.BR_FILL], np.int64)
         self._exhaust = np.array([k for k, d in enumerate(br) if d["kind"] == S.BR_EXHAUST], np.int64)
+        self._check = np.array([k for k, d in enumerate(br) if d["kind"] == S.BR_CHECK], np.int64)
         self.initialized = False
 
     # ---------------------------------------------------------------------------------------------- set-up
@@ -393,7 +394,15 @@ class Network:
 
     @property
     def valve_supplied(self):
+        """Cumulative mass through each leveling valve's fill port (kg, + into the airsprings). It can go
+        slightly negative: a spring above the supply pressure fills the supply pipe back up to its check valve."""
         return self.v.br_cum[self._fill].copy()
+
+    @property
+    def check_supplied(self):
+        """Cumulative mass through each check valve (kg, >= 0: they pass forward flow only): the air drawn from
+        the supply."""
+        return self.v.br_cum[self._check].copy()
 
     @property
     def valve_exhausted(self):

@@ -125,3 +125,22 @@ def test_trace_airspring_forces_are_the_applied_eq16_forces(tmp_path):
         expect = (p - Gas().p_atm) * np.array([area(spring.coeffs(), x) for x in h])
         assert np.allclose(f, expect, rtol=2e-6, atol=0.05)          # float32 columns
         assert np.ptp(f) > 0.05 * f[0]
+
+
+def test_air_supplied_counts_what_the_check_valves_pass_and_never_falls(tmp_path):
+    """Full load in a turn: the trailer's loaded-side airsprings rise above the 120-psig tank, so their valve's fill
+    port flows backward into the supply pipe (down to its check valve) and the fill-port total goes negative.
+    air_supplied_kg counts the check valves instead: air drawn from the tanks, non-negative and non-decreasing."""
+    from maneuvers.run import build
+    sc = resolve(None, ['maneuver.kind="steady_cornering"', 'vehicle.tractor_suspension="oe"', "maneuver.duration_s=7"])
+    sim, _, _ = build(sc)
+    import mujoco
+    fill, check = [], []
+    for _ in range(70):
+        mujoco.mj_step(sim.model, sim.data, 100)
+        fill.append(sim.net.valve_supplied.min())
+        check.append(sim.net.check_supplied.min())
+    assert min(fill) < 0.0 <= min(check)
+    run(sc, tmp_path, progress=False)
+    a = pq.read_table(tmp_path / "trace.parquet").column("air_supplied_kg").to_numpy()
+    assert a[0] == 0.0 and np.all(np.diff(a) >= 0.0) and a[-1] > 0.0
