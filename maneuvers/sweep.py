@@ -382,14 +382,26 @@ def commit_run(runs_dir, run_id, files):
     for name, data in files.items():
         (tmp / name).write_bytes(data)
     final = runs_dir / run_id
-    if final.exists():                    # a stopped run being recomputed, or an incomplete leftover
-        old = runs_dir / _tmp_name(run_id)
+    if final.exists():                    # a stopped run being recomputed: set the old one aside first; a kill
+        old = runs_dir / f".{run_id}.old-{uuid.uuid4().hex[:8]}"     # between the renames leaves it to restore
         os.rename(final, old)
         os.rename(tmp, final)
         shutil.rmtree(old, ignore_errors=True)
     else:
         os.rename(tmp, final)
     return final
+
+
+def clean_runs(runs_dir):
+    """Start-up: remove temporary run directories; put back a run set aside by a commit that was killed."""
+    for stale in Path(runs_dir).glob(".*.tmp-*"):
+        shutil.rmtree(stale, ignore_errors=True)
+    for old in Path(runs_dir).glob(".*.old-*"):
+        final = Path(runs_dir) / old.name[1:].split(".old-")[0]
+        if final.exists():
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.rename(old, final)
 
 
 @contextlib.contextmanager
@@ -413,6 +425,8 @@ def _flat_metrics(summary):
     out = {}
     for key, value in summary.items():
         if key == "status":
+            continue
+        if value is None:                 # e.g. no static rollover threshold reached: the columns stay null
             continue
         if isinstance(value, dict):
             out.update({f"{key}_{k}": v for k, v in value.items()})
@@ -495,8 +509,9 @@ def run_sweep(sweep, out, executor=None, workers=None, retry_failed=False, progr
     runs = out / "runs"
     runs.mkdir(parents=True, exist_ok=True)
     with _locked(out):
-        for stale in itertools.chain(runs.glob(".*.tmp-*"), out.glob(".summary.parquet.tmp-*")):
-            shutil.rmtree(stale) if stale.is_dir() else stale.unlink()
+        clean_runs(runs)
+        for stale in out.glob(".summary.parquet.tmp-*"):
+            stale.unlink()
         if sweep.text:
             (out / "sweep.toml").write_text(sweep.text)
         rows, todo = plan(sweep, out, retry_failed)

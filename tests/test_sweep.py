@@ -7,6 +7,7 @@ import subprocess
 import sys
 import time
 import uuid
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 import pyarrow.parquet as pq
@@ -262,3 +263,37 @@ def test_one_sweep_per_output_directory(tmp_path):
     (tmp_path / "out").mkdir()
     with S._locked(tmp_path / "out"), pytest.raises(S.SweepError, match=r"in use by another sweep \(pid \d+\)"):
         S.run_sweep(S.load_sweep(f), tmp_path / "out", progress=False)
+
+
+def test_a_commit_killed_between_its_renames_is_restored(tmp_path):
+    """commit_run sets a run being recomputed aside as .<id>.old-*; a kill before the new one is in place leaves
+    runs/<id> missing, and the next start puts the old complete run back (and drops temporaries)."""
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    final = S.commit_run(runs, "abc", {"summary.json": b'{"status": "x"}'})
+    os.rename(final, runs / ".abc.old-1234")          # the state a kill between the two renames leaves
+    (runs / ".abc.tmp-5678").mkdir()
+    (runs / ".def.old-9999").mkdir()                  # set aside, but its replacement landed: drop it
+    (runs / "def").mkdir()
+    S.clean_runs(runs)
+    assert sorted(p.name for p in runs.iterdir()) == ["abc", "def"]
+    assert (runs / "abc" / "summary.json").read_bytes() == b'{"status": "x"}'
+
+
+class _BreaksOnce(cf.ThreadPoolExecutor):
+    """A pool whose first submit finds it broken (a worker died between two waits)."""
+    broken = [True]
+
+    def submit(self, fn, *args, **kwargs):
+        if self.broken[0]:
+            self.broken[0] = False
+            raise BrokenProcessPool("a worker died")
+        return super().submit(fn, *args, **kwargs)
+
+
+def test_a_pool_found_broken_at_submit_is_renewed(tmp_path, monkeypatch):
+    made = []
+    monkeypatch.setattr(S, "local_executor", lambda workers=None: made.append(1) or _BreaksOnce(1))
+    f = _sweep_file(tmp_path, '[grid]\nmaneuver.speed_mph = [25, 35]\n')
+    res = S.run_sweep(S.load_sweep(f), tmp_path / "out", workers=1, task=_fake_task, progress=False)
+    assert res.counts == {"ok": 2} and len(made) == 2     # the broken pool was replaced once, nothing lost
