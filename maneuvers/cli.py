@@ -141,8 +141,8 @@ def build_parser():
     for module in COMMANDS.values():
         importlib.import_module(module).add_parser(sub)
     rn = sub.add_parser("run", help="simulate a maneuver (default: 35-mph lane change, full load, BA/BA)",
-                        description="Simulate a scenario and write trace.parquet, summary.json and the resolved "
-                                    "scenario.toml into --out.")
+                        description="Simulate a scenario and write trace.parquet, poses.parquet, summary.json and "
+                                    "the resolved scenario.toml into --out.")
     rn.add_argument("scenario", nargs="?", help="scenario TOML file (see scenarios/); default: a lane change")
     rn.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                     help="override a scenario field (repeatable), e.g. --set vehicle.load=half")
@@ -179,9 +179,10 @@ def _run_command(parser, args):
     except ScenarioError as e:
         parser.error(str(e))
     summary = run(sc, args.out)
+    roll = summary.get("peak_roll_deg")       # absent when the run stopped before its first sample
     print(f"run: {summary['status']}; {summary['simulated_s']:.1f} s simulated in {summary['wall_s']:.1f} s "
-          f"({summary['realtime_factor']:.0f}x real time); peak roll tractor "
-          f"{summary['peak_roll_deg']['tractor']:.2f} deg, trailer {summary['peak_roll_deg']['trailer']:.2f} deg; "
+          f"({summary['realtime_factor']:.0f}x real time); " +
+          (f"peak roll tractor {roll['tractor']:.2f} deg, trailer {roll['trailer']:.2f} deg; " if roll else "") +
           f"wrote {args.out}/trace.parquet, poses.parquet, summary.json, scenario.toml")
     if "static_rollover_threshold" in summary:
         srt = summary["static_rollover_threshold"]

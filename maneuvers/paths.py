@@ -10,8 +10,8 @@ differentiation), so heading and curvature are exact at the samples.
   the text. The peak lateral acceleration of the path is 2 pi Y v^2 / L^2 (small-slope limit); L defaults to
   v sqrt(2 pi Y / a_ref) with a_ref = 0.15 g, the severity of the ISO 14791 / PBS rearward-amplification lane
   change (there at 0.4 Hz with a smaller offset): a full lane at 35 mph takes L = 61.8 m (203 ft, 0.25 Hz). A full
-  lane at 0.4 Hz (L = v / 0.4 Hz) is 0.38 g, the rollover threshold of a loaded van semitrailer: set
-  transition explicitly for that.
+  lane at 0.4 Hz (L = v / 0.4 Hz) asks for 0.38 g, above the static rollover threshold of a loaded van
+  semitrailer (0.3-0.4 g): set transition explicitly for that.
 * Steady-state cornering (seed §6.2(b), §7.4.1): a straight of length L_s, then a constant radius R to the left or
   right (chapter 6: 28 mph on R = 262.5 ft; chapter 7: 30 mph, 1650 ft straight, R = 263 ft, left). The seed's
   path has a curvature step at the entry; an optional clothoid of length L_c (default 0, as the seed) ramps the

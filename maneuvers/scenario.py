@@ -3,7 +3,7 @@
     [vehicle]   tractor_suspension = "oe" | "balanced";  trailer_suspension = "oe" | "balanced"
                 load = "empty" | "half" | "full"  (or payload_kg = number);  payload_offset_m (+ = left)
                 tractor_aux_roll_nm_per_deg, trailer_aux_roll_nm_per_deg: auxiliary roll stiffness per air axle
-    [maneuver]  kind = "lane_change" | "steady_cornering";  speed_mph;  duration_s
+    [maneuver]  kind = "lane_change" | "steady_cornering" | "tilt_table";  speed_mph;  duration_s
                 lane_change: offset_m (3.66), transition_m (0 = the length giving 0.15 g, paths.py), lead_in_m
                 steady_cornering: radius_ft, straight_ft, direction = "left" | "right", clothoid_m
                 tilt_table: tilt_rate_g_per_s (tan of the tilt angle per second; the vehicle stands still)

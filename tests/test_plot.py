@@ -169,3 +169,16 @@ def test_errors_name_the_path(runs, tmp_path, capsys):
     assert "empty/trace.parquet' does not exist" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         parser.parse_args(["plot", "--out", "x"])      # at least one DIR
+
+
+def test_anti_roll_moment_of_a_real_run_opposes_the_roll(runs):
+    """On the balanced run's lane change the airsprings' moment resists the roll: M phi > 0 where |phi| > 0.5 deg
+    (the secant M/phi is then the roll stiffness the airsprings add)."""
+    import pyarrow.parquet as pq
+    t = pq.read_table(runs[0] / "trace.parquet")
+    for unit in ("tractor", "trailer"):
+        phi = t.column(f"{unit}_roll_deg").to_numpy().astype(float)
+        m = P.anti_roll_moment(t, unit)
+        big = np.abs(phi) > 0.5
+        assert big.sum() >= 20
+        assert np.mean(m[big] * phi[big] > 0) >= 0.8

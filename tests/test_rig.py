@@ -105,11 +105,15 @@ def test_a_cached_callback_finds_the_registry_of_a_new_process():
     one advance per step) although its registry lives at another address."""
     import subprocess
     import sys
-    code = ("import mujoco; from vehicle.rig import AirspringRig, O_ADVANCES, rig_passive; r = AirspringRig(); "
+    code = ("import numpy as np; pad = [np.zeros(64) for _ in range({})]; import mujoco; "
+            "from vehicle.native import REGISTRY; "
+            "from vehicle.rig import AirspringRig, O_ADVANCES, rig_passive; r = AirspringRig(); "
             "mujoco.mj_step(r.model, r.data, 500); "
-            "print(rig_passive.cache_hits, r.out[O_ADVANCES], abs(r.data.qpos[0]) < 1e-9)")
-    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
-            for _ in range(2)]
+            "print(rig_passive.cache_hits, r.out[O_ADVANCES], abs(r.data.qpos[0]) < 1e-9, REGISTRY.ctypes.data)")
+    # the padding moves the second process's registry even without address-space randomisation
+    runs = [subprocess.run([sys.executable, "-c", code.format(n)], capture_output=True, text=True,
+                           check=True).stdout.split() for n in (0, 5000)]
     assert runs[1][0] != "0", "the second process compiled the callback instead of loading it from the cache"
-    for hits, advances, level in runs:
+    assert runs[0][3] != runs[1][3]
+    for hits, advances, level, _ in runs:
         assert float(advances) == 499 and level == "True"

@@ -35,8 +35,12 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 REGISTRY_ROWS = 256          # live (mjData, context) registrations at once
-REGISTRY = np.zeros((REGISTRY_ROWS, 2), np.int64)   # (mjData address, context-array address); 0 = free
 REGISTRY_SYMBOL = "semiroll_native_registry"
+if llvm.address_of_symbol(REGISTRY_SYMBOL):
+    # a second copy of this module (importlib.reload, another import path): callbacks already linked read the
+    # first copy's table, so a new one would silently receive no contexts
+    raise ImportError("vehicle.native is loaded twice in this process; its registry symbol is bound already")
+REGISTRY = np.zeros((REGISTRY_ROWS, 2), np.int64)   # (mjData address, context-array address); 0 = free
 llvm.add_symbol(REGISTRY_SYMBOL, REGISTRY.ctypes.data)
 TIME_SENTINEL = 12345.678901234567
 
@@ -55,7 +59,7 @@ def _registry_address(typingctx):
     def codegen(context, builder, signature, args):
         gv = builder.module.globals.get(REGISTRY_SYMBOL)
         if gv is None:
-            gv = ir.GlobalVariable(builder.module, ir.IntType(64), name=REGISTRY_SYMBOL)
+            gv = ir.GlobalVariable(builder.module, ir.ArrayType(ir.IntType(64), REGISTRY.size), name=REGISTRY_SYMBOL)
             gv.linkage = "external"
         return builder.ptrtoint(gv, cgutils.intp_t)
     return types.int64(), codegen

@@ -89,6 +89,9 @@ class Vehicle:
         t, r = self.tractor, self.trailer
         for name, k in (("tractor.aux_roll_stiffness", t.aux_roll_stiffness),
                         ("trailer.aux_roll_stiffness", r.aux_roll_stiffness)):
+            n_axles = len(t.axle_x) if name.startswith("tractor") else len(r.axle_x)
+            if len(k) != n_axles:
+                raise ValueError(f"{name} has {len(k)} values: it needs one per axle ({n_axles})")
             for j, kj in enumerate(k):
                 require_range(f"{name}[{j}] (N m/rad)", kj, 0.0, 1e8, "N m/rad")
         for name, v in (("tractor.sprung_mass", t.sprung_mass), ("trailer.tare_mass", r.tare_mass),

@@ -141,8 +141,9 @@ def run_label(sc, name=""):
         return name
     v, m, f = sc["vehicle"], sc["maneuver"], sc["failure"]
     load = f"{v['payload_kg']:g} kg" if v["load"] == "custom" else v["load"]
+    speed = "" if m["kind"] == "tilt_table" else f" {m['speed_mph']:g} mph"      # the tilt table stands still
     label = (f"{SUSPENSION.get(v['tractor_suspension'], v['tractor_suspension'])}/"
-             f"{SUSPENSION.get(v['trailer_suspension'], v['trailer_suspension'])} {load} {m['speed_mph']:g} mph")
+             f"{SUSPENSION.get(v['trailer_suspension'], v['trailer_suspension'])} {load}{speed}")
     if m["kind"] != "lane_change":
         label += " " + m["kind"].replace("_", " ")
     if f["kind"] != "none":

@@ -5,8 +5,9 @@
   - every trace channel as Scalars on the `sim_time` timeline (duration, s), one entity per channel, logged
     columnar (`rr.send_columns`); a static SeriesLines names each series with its unit (trace metadata).
     Entity paths (`entity_path`): /roll/<unit>, /roll_rate/<unit>, /pitch/<unit>, /ay/<unit>, /ltr/<unit>,
-    /pressure/<unit>/a<k>/<side>, /airspring_force/..., /airspring_height/..., /valve_flow/<unit>/<side>,
-    /tire_load/<unit>/a<k>/<side>, /air/supplied, /air/exhausted, /path_error, /steer, /speed, /articulation;
+    /ay/tilt (tilt table), /pressure/<unit>/a<k>/<side>, /airspring_force/..., /airspring_height/...,
+    /valve_flow/<unit>/<side>, /tire_load/<unit>/a<k>/<side>, /air/supplied, /air/exhausted, /path_error, /steer,
+    /speed, /articulation;
     any other column goes to /other/<column>. Values are the trace's (SI, angles in deg, pressures absolute Pa).
   - the 3-D vehicle: /vehicle/<body> carries the MuJoCo body's world pose over time (Transform3D translation +
     quaternion from mj_kinematics at each stored qpos); its MJCF geoms are static children /vehicle/<body>/box,
@@ -228,14 +229,19 @@ def write_rrd(run_dir, path=None):
     tmp = path.with_name(path.name + ".tmp")
     rec = rr.RecordingStream("semiroll", recording_id=uuid.uuid4())
     rec.save(tmp, default_blueprint=blueprint())
-    rec.send_recording_name(run_dir.resolve().name)
-    rec.log("/", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-    if road is not None:          # the tilt table has no road path
-        rec.log("/road", rr.LineStrips3D([np.column_stack([road.x, road.y, np.zeros_like(road.x)])],
-                                         colors=[[90, 90, 90]], radii=0.05), static=True)
-    _log_vehicle(rec, m, poses)
-    _log_trace(rec, trace)
-    rec.flush()
+    try:
+        rec.send_recording_name(run_dir.resolve().name)
+        rec.log("/", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        if road is not None:          # the tilt table has no road path
+            rec.log("/road", rr.LineStrips3D([np.column_stack([road.x, road.y, np.zeros_like(road.x)])],
+                                             colors=[[90, 90, 90]], radii=0.05), static=True)
+        _log_vehicle(rec, m, poses)
+        _log_trace(rec, trace)
+        rec.flush()
+    except BaseException:
+        rec.disconnect()
+        tmp.unlink(missing_ok=True)      # no half-written recording left behind
+        raise
     rec.disconnect()
     tmp.replace(path)
     return path
@@ -326,6 +332,8 @@ def add_parser(subparsers):
 
 def main(args):
     """Handler of `semiroll replay`: returns the exit status; errors are one line on stderr."""
+    import pyarrow as pa
+
     from maneuvers.scenario import ScenarioError
     run_dir = Path(args.dir)
     rrd = Path(args.out) if args.out else run_dir / "replay.rrd"
@@ -339,7 +347,7 @@ def main(args):
             return 0
         if os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"):
             return subprocess.run([_rerun_exe(), str(rrd)], check=False).returncode
-    except (ReplayError, ScenarioError, OSError) as e:
+    except (ReplayError, ScenarioError, OSError, pa.ArrowInvalid) as e:
         print(f"semiroll replay: error: {e}", file=sys.stderr)
         return 2
     print(f"replay: no display; open {rrd} with `rerun {rrd}` (or drag it into the Rerun viewer)")
