@@ -85,7 +85,7 @@ def run(sc, out_dir, progress=True):
         cols["tilt_ay_g"] = []
     srt = None
     min_tire = math.inf
-    qpos = []
+    qpos = np.empty((n_samples + 1, m.nq))
     vel6 = np.zeros(6)
     prev = {}
     status = "ok"
@@ -110,7 +110,7 @@ def run(sc, out_dir, progress=True):
         min_tire = min(min_tire, float(tires.min()))
         fz = to_axle_side @ tires
         cols["time_s"].append(d.time)
-        qpos.append(d.qpos.copy())
+        qpos[k] = d.qpos
         drv = sim.driver_state()
         cols["steer_deg"].append(math.degrees(drv[0]))
         cols["path_error_m"].append(drv[3])
@@ -174,8 +174,7 @@ def run(sc, out_dir, progress=True):
         summary["static_rollover_threshold"] = srt     # None: no unit lifted its wheels within duration_s
     _write_trace(out / "trace.parquet", trace)
     poses = {"time_s": trace["time_s"]}
-    Q = np.array(qpos[:n]).reshape(n, m.nq)
-    poses.update({f"qpos_{i}": Q[:, i] for i in range(m.nq)})
+    poses.update({f"qpos_{i}": qpos[:n, i] for i in range(m.nq)})
     _write_trace(out / "poses.parquet", poses, np.float64)
     _atomic_write(out / "summary.json", json.dumps(summary, indent=1))
     _atomic_write(out / "scenario.toml", dumps(sc))
