@@ -85,6 +85,12 @@ def _load_slip(s1, s2, fz, pn):
     return s1 + (s2 - s1) * (fz / pn - 1.0)
 
 
+@kernel(inline="always")
+def _norm(x, y):
+    """sqrt(x^2 + y^2) (tire forces and slips are far from overflow: hypot's scaling is not needed)."""
+    return math.sqrt(x * x + y * y)
+
+
 @kernel
 def generalized_force(s, df0, sm, fm, ss, fs):
     """TMeasy generalised characteristic F(s) for s >= 0."""
@@ -127,10 +133,10 @@ def tire_forces(tp, o, fz, sx, sy):
         return 0.0, 0.0
     c = xn / s
     sn = yn / s
-    df0 = math.hypot(dfx0 * shx * c, dfy0 * shy * sn)
-    sm = math.hypot(sxm / shx * c, sym / shy * sn)
-    fm = math.hypot(fxm * c, fym * sn)
-    ss = math.hypot(sxs / shx * c, sys / shy * sn)
-    fs = math.hypot(fxs * c, fys * sn)
+    df0 = _norm(dfx0 * shx * c, dfy0 * shy * sn)
+    sm = _norm(sxm / shx * c, sym / shy * sn)
+    fm = _norm(fxm * c, fym * sn)
+    ss = _norm(sxs / shx * c, sys / shy * sn)
+    fs = _norm(fxs * c, fys * sn)
     f = generalized_force(s, df0, sm, fm, ss, fs)
     return f * c, f * sn
