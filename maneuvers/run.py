@@ -17,6 +17,7 @@ import numpy as np
 from pneumatics.units import G0
 from vehicle.sim import AXLES, VehicleSim
 
+from .files import write_parquet, write_text
 from .scenario import dumps, scenario_path, scenario_vehicle
 
 ROLLOVER_DEG = 20.0       # a unit rolled beyond this has rolled over: the run stops
@@ -176,8 +177,8 @@ def run(sc, out_dir, progress=True):
     poses = {"time_s": trace["time_s"]}
     poses.update({f"qpos_{i}": qpos[:n, i] for i in range(m.nq)})
     _write_trace(out / "poses.parquet", poses, np.float64)
-    _atomic_write(out / "summary.json", json.dumps(summary, indent=1))
-    _atomic_write(out / "scenario.toml", dumps(sc))
+    write_text(out / "summary.json", json.dumps(summary, indent=1))
+    write_text(out / "scenario.toml", dumps(sc))
     return summary
 
 
@@ -207,7 +208,6 @@ UNITS = {"_s": "s", "_mps": "m/s", "_deg": "deg", "_dps": "deg/s", "_g": "g (9.8
 
 def _write_trace(path, trace, precision=np.float32):
     import pyarrow as pa
-    import pyarrow.parquet as pq
     fields, arrays = [], []
     for k, v in trace.items():
         unit = next((u for suf, u in UNITS.items() if k.endswith(suf)), "-")
@@ -217,12 +217,4 @@ def _write_trace(path, trace, precision=np.float32):
     table = pa.Table.from_arrays(arrays, schema=pa.schema(fields, metadata={
         "conventions": "ISO 8855: x forward, y left, z up; roll + = left side up; ay + = left; "
                        "LTR = (Fz right - Fz left)/(Fz right + Fz left)"}))
-    tmp = path.with_suffix(".parquet.tmp")
-    pq.write_table(table, tmp, compression="zstd", use_dictionary=False, use_byte_stream_split=True)
-    tmp.replace(path)
-
-
-def _atomic_write(path, text):
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(text)
-    tmp.replace(path)
+    write_parquet(path, table)

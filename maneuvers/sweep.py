@@ -52,6 +52,7 @@ import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .files import write_parquet
 from .scenario import SCHEMA, ScenarioError, dumps, resolve
 
 ID_LEN = 16
@@ -446,7 +447,6 @@ def _column(values):
 def write_summary(path, sweep, rows):
     """Write summary.parquet atomically: one row per point (rows: run_id -> (status, message, summary|None))."""
     import pyarrow as pa
-    import pyarrow.parquet as pq
     cols = {"run_id": [p.run_id for p in sweep.points]}
     for f in sweep.fields:
         cols[f] = [p.values[f] for p in sweep.points]
@@ -455,11 +455,7 @@ def write_summary(path, sweep, rows):
     metrics = [_flat_metrics(rows[p.run_id][2] or {}) for p in sweep.points]
     for name in dict.fromkeys(k for m in metrics for k in m):
         cols[name] = [m.get(name) for m in metrics]
-    table = pa.table({k: _column(v) for k, v in cols.items()})
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp-{uuid.uuid4().hex[:8]}")
-    pq.write_table(table, tmp, compression="zstd")
-    os.replace(tmp, path)
+    write_parquet(path, pa.table({k: _column(v) for k, v in cols.items()}))
 
 
 # ---------------------------------------------------------------- running

@@ -50,9 +50,13 @@ def test_run_writes_trace_summary_and_reproducible_scenario(tmp_path):
     t2 = pq.read_table(tmp_path / "b" / "trace.parquet")
     assert t1.equals(t2)
     assert json.loads((tmp_path / "b" / "summary.json").read_text())["peak_roll_deg"] == s2["peak_roll_deg"]
-    # the lightest tire carries at most the lightest axle side's load
-    fz_min = min(t1.column(c).to_numpy().min() for c in t1.column_names if c.startswith("fz_"))
-    assert 0.0 < s1["min_tire_load_n"] <= fz_min
+    # 3 s of straight running (the lane change starts at 3.8 s): the lightest tire carries its static share,
+    # a quarter of the lighter trailer-or-drive axle (duals) or half of the steer axle, from the hand statics
+    from maneuvers.scenario import scenario_vehicle
+    from vehicle.statics import static_loads
+    axle = static_loads(scenario_vehicle(sc)).axle
+    static_min = min(f / (2 if a == "tractor_a0" else 4) for a, f in axle.items())
+    assert s1["min_tire_load_n"] == pytest.approx(static_min, rel=0.02)
 
 
 def test_mirrored_lane_changes_give_mirrored_roll(tmp_path):
@@ -85,7 +89,7 @@ def test_tilt_table_static_rollover_threshold_of_the_loaded_van(tmp_path):
     assert srt["ay_g"] < rigid
     tr = pq.read_table(tmp_path / "trace.parquet").to_pydict()
     assert tr["tilt_ay_g"][-1] == pytest.approx(srt["ay_g"], rel=1e-7)     # float32 trace
-    assert abs(tr["ltr_trailer"][-1]) >= 0.999
+    assert abs(tr["ltr_trailer"][-1]) >= 0.999 and s["min_tire_load_n"] == 0.0     # one side has lifted
 
 
 def test_rollover_stops_with_status_keeps_partial_trace_and_exits_nonzero(tmp_path):
