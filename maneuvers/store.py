@@ -244,9 +244,11 @@ def _swap_in(tmp, out):
 def commit_run(out_dir, files):
     """Write a run directory all or nothing; returns its Path.
 
-    files: {name: bytes | str | callable(path)}, written in this order into a fresh temporary sibling (a
-    callable writes the file at `path` itself and may read the files written before it, e.g. replay.rrd from
-    the trace), then manifest.json (any given manifest.json is replaced), then swapped in whole."""
+    files: {name: bytes | str | callable(path) | Path of a directory}, written in this order into a fresh
+    temporary sibling (a callable writes the file at `path` itself and may read the files written before it,
+    e.g. replay.rrd from the trace; a directory is moved in as subdirectory `name`, e.g. a study's sweeps/, and
+    listed by name under "dirs" -- its own run directories carry their own manifests), then manifest.json (any
+    given manifest.json is replaced), then swapped in whole."""
     out = Path(os.path.abspath(out_dir))
     recover(out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -254,15 +256,21 @@ def commit_run(out_dir, files):
     tmp.mkdir()
     try:
         names = [n for n in files if n != MANIFEST]
+        dirs = [n for n in names if isinstance(files[n], Path)]
         for name in names:
             if Path(name).name != name or name.startswith("."):
                 raise ValueError(f"run file name {name!r} must be a plain file name")
             data = files[name]
-            if callable(data):
+            if name in dirs:
+                shutil.move(str(data), str(tmp / name))
+            elif callable(data):
                 data(tmp / name)
             else:
                 (tmp / name).write_bytes(data.encode() if isinstance(data, str) else data)
-        (tmp / MANIFEST).write_text(json.dumps(build_manifest(tmp, names), indent=1))
+        manifest = build_manifest(tmp, [n for n in names if n not in dirs])
+        if dirs:
+            manifest["dirs"] = dirs
+        (tmp / MANIFEST).write_text(json.dumps(manifest, indent=1))
         _fsync_tree(tmp)
         _swap_in(tmp, out)
     except BaseException:

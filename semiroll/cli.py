@@ -1,5 +1,6 @@
-"""Command line: every ``semiroll`` subcommand (run, replay, plot, sweep, bench, model), a thin layer over the
-library functions (maneuvers/run.py, maneuvers/sweep.py, viz/replay.py, viz/plot.py, vehicle/benches.py).
+"""Command line: every ``semiroll`` subcommand (run, replay, plot, sweep, bench, model, study, report), a thin layer
+over the library functions (maneuvers/run.py, maneuvers/sweep.py, maneuvers/study.py, viz/replay.py, viz/plot.py,
+viz/report.py, vehicle/benches.py).
 
 Exit status, for every subcommand:
   0  done (every sweep point ok);
@@ -44,7 +45,7 @@ from semiroll.pneumatics.airspring import TRACTOR_AIRSPRING
 from semiroll.pneumatics.gas import Gas
 from semiroll.pneumatics.units import IN, PSI
 
-COMMANDS = ("run", "replay", "plot", "sweep", "bench", "model")
+COMMANDS = ("run", "replay", "plot", "sweep", "bench", "model", "study", "report")
 BENCH_NAMES = ("airspring", "valve", "pipe", "half-suspension", "raise-lower")
 AIRSPRING_DEFAULTS = dict(freq=0.25, amp_in=1.0, h0_in=10.5, p0_psig=70.0, ks=2.0)   # = benches.airspring()'s
 # defaults (Table 4-2; checked by tests/test_benches.py), kept here so that --help does not import the solver
@@ -210,6 +211,23 @@ def build_parser():
                    help=f"initial pressure, psig (default {d['p0_psig']:g}; > {-P_ATM_PSI:.2f}, <= {P0_MAX_PSIG:g})")
     g.add_argument("--ks", type=float,
                    help=f"heat-transfer coefficient k_as S_as, W/K (default {d['ks']:g}; 0 = adiabatic)")
+    st = sub.add_parser("study", help="run a study of the seed's chapters (roll-budget, ninedof, ch6, sensitivity, "
+                                      "all) and write its CSV/PNG files",
+                        description="Run one study (maneuvers/studies/) into --out (replaced whole at the end): "
+                                    "CSV tables, PNG figures, study.json and the runs behind them in sweeps/. "
+                                    "`all` runs every study into --out/<study>/.")
+    st.add_argument("name", help="roll-budget | ninedof | ch6 | sensitivity | all")
+    st.add_argument("--out", required=True, help="output directory (a study's, or for `all` their parent)")
+    st.add_argument("--quick", action="store_true", help="shortened set-up (fewer points, shorter maneuvers)")
+    st.add_argument("--workers", type=int, default=None, help="local sweep workers (default: one per core)")
+    st.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                    help="override a scenario or parameter field in every run of the study (repeatable)")
+    rp2 = sub.add_parser("report", help="regenerate the report (docs/report.md) from study outputs",
+                         description="Write the report (markdown + figures) from the outputs of `semiroll study all`: "
+                                     "every table is read from the study files, every seed claim set beside ours.")
+    rp2.add_argument("studies", help="the directory `semiroll study all --out` wrote (one subdirectory per study)")
+    rp2.add_argument("--out", default="docs/report.md", help="the markdown file to write (figures beside it, in "
+                                                             "<stem>_figures/); default docs/report.md")
     mdl = sub.add_parser("model", help="write the assembled tractor-semitrailer MJCF (opens in MuJoCo's viewer)",
                          description="Assemble the tractor-semitrailer from mjcf/ and the parameter set and write "
                                      "it as one MJCF file.")
@@ -372,6 +390,28 @@ def _sweep_command(args):
     return 0
 
 
+def _study_command(args):
+    from semiroll.maneuvers.study import STUDIES, run_study
+    if args.workers is not None and args.workers < 1:
+        raise BadInput(f"--workers = {args.workers} is out of range: valid range is >= 1")
+    names = list(STUDIES) if args.name == "all" else [args.name]
+    status = 0
+    for name in names:
+        out = Path(args.out) / name if args.name == "all" else Path(args.out)
+        info = run_study(name, out, quick=args.quick, workers=args.workers, overrides=tuple(args.set))
+        headline = info.get("headline", "")
+        print(f"study {name}: {info['wall_s']:.1f} s; wrote {out}/" + (f"; {headline}" if headline else ""))
+        status = max(status, 1 if info.get("failed_runs") else 0)
+    return status
+
+
+def _report_command(args):
+    from semiroll.viz.report import write_report
+    path = write_report(Path(args.studies), Path(args.out))
+    print(f"report: wrote {path}")
+    return 0
+
+
 def write_model(load, path):
     from semiroll.vehicle.model import build_spec, write_xml
     from semiroll.vehicle.parameters import Payload, Vehicle
@@ -418,8 +458,9 @@ def _bad_input_errors():
     """The exception types that mean bad input (exit status 2)."""
     from semiroll.maneuvers.scenario import ScenarioError
     from semiroll.maneuvers.store import RunDirError, StoreError
+    from semiroll.maneuvers.study import StudyError
     from semiroll.maneuvers.sweepfile import SweepError
-    return BadInput, ScenarioError, StoreError, RunDirError, SweepError
+    return BadInput, ScenarioError, StoreError, RunDirError, SweepError, StudyError
 
 
 def _internal_error(command, exc):
@@ -436,7 +477,8 @@ def main(argv=None):
     """Run one subcommand; returns the exit status (see the module docstring)."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    handlers = {"run": _run_command, "replay": _replay_command, "plot": _plot_command, "sweep": _sweep_command}
+    handlers = {"run": _run_command, "replay": _replay_command, "plot": _plot_command, "sweep": _sweep_command,
+                "study": _study_command, "report": _report_command}
     try:
         if args.command == "model":
             return _model_command(parser, args)

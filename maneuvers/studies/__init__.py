@@ -1,0 +1,1 @@
+"""One module per study (maneuvers/study.py gives the lifecycle): roll_budget, ninedof, ch6, sensitivity."""

@@ -1,0 +1,179 @@
+"""Studies: one command per seed chapter (``semiroll study NAME --out DIR``), each a module of
+maneuvers/studies/ with the same lifecycle.
+
+A study module defines NAME (the command's name), TITLE (one line), FILES (the files it always writes, for the
+tests and --help) and ``run(study)``, which writes its files into ``study.dir`` through the helpers below and
+puts its headline numbers in ``study.meta``. The framework then writes study.json (title, the user's --set
+overrides, wall time, whether the set-up was shortened, the meta) and commits the whole directory at once
+(maneuvers/store.py commit_run: a reader of DIR sees the complete old study or the complete new one). A study's
+runs of the vehicle go through the sweep machinery (``study.sweep``) into DIR/sweeps/<name>/ (one run directory
+per point, with its trace, as ``semiroll sweep`` writes them), so every number in a table can be traced to the
+run that produced it.
+
+``study.quick`` asks for a shortened set-up (fewer points, shorter maneuvers) that exercises the same code; tests
+use it. ``study.overrides`` are the user's ``--set FIELD=VALUE`` strings: set on every scenario the study
+builds (after the study's own fields, so the user's win), and on the parameter set of rigs that take no scenario.
+"""
+import csv
+import importlib
+import json
+import math
+import os
+import shutil
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .scenario import ScenarioError, parse_override, scenario_parameters
+from .store import check_out_dir, commit_run
+
+# command name -> module of maneuvers/studies/ (in the order `semiroll study all` runs them)
+STUDIES = {"roll-budget": "roll_budget", "ninedof": "ninedof", "ch6": "ch6", "sensitivity": "sensitivity"}
+
+
+class StudyError(ValueError):
+    """Bad input to a study (unknown study, a --set it cannot use): nothing is simulated or written."""
+
+
+def study_module(name):
+    """The module of study `name`; StudyError naming the valid ones otherwise."""
+    if name not in STUDIES:
+        raise StudyError(f"study {name!r} is not a study: valid studies are {', '.join(STUDIES)} (or all)")
+    return importlib.import_module(f"semiroll.maneuvers.studies.{STUDIES[name]}")
+
+
+@dataclass
+class Study:
+    """What a study's run() gets: where to write, how far to go, and helpers that keep every study alike."""
+    name: str
+    dir: Path                           # the staging directory: write the study's files here
+    quick: bool = False                 # shortened set-up (tests)
+    workers: int | None = None          # local sweep workers (None: one per core)
+    overrides: tuple = ()               # the user's --set FIELD=VALUE strings
+    progress: bool = True
+    meta: dict = field(default_factory=dict)      # headline numbers and set-up notes -> study.json
+
+    def scenario(self, base=None, fields=None):
+        """A resolved scenario: the shipped scenario file `base` (bare name, e.g. "lane_change_35mph"; None: the
+        defaults), the study's own dotted `fields` {"maneuver.speed_mph": 35.0, ...}, then the user's --set."""
+        from semiroll.resources import scenario_file
+        from .scenario import load, resolve
+        sets = [f"{k}={_toml(v)}" for k, v in (fields or {}).items()] + list(self.overrides)
+        return resolve({}, sets) if base is None else load(scenario_file(base), sets)
+
+    def parameters(self, fields=None):
+        """The vehicle parameter set (vehicle/parameters.py Parameters) with `fields` and the user's --set on it:
+        for rigs that build their model from parameters instead of a scenario."""
+        return scenario_parameters(self.scenario(fields=fields))
+
+    def sweep(self, name, base, grid=None, points=None, fixed=None):
+        """Run the points of a sweep (maneuvers/sweep.py) into DIR/sweeps/<name>/; returns [(Point, status,
+        summary or None)] in point order. `grid`/`points`/`fixed` are as in a sweep file's [grid]/[[points]]/[set]
+        (dotted field names); the user's --set is applied on top of `fixed`."""
+        from semiroll.resources import scenario_file
+        from .sweep import run_sweep
+        from .sweepfile import parse_sweep
+        doc = {"base": str(scenario_file(base)), "set": dict(fixed or {})}
+        if grid:
+            doc["grid"] = dict(grid)
+        if points:
+            doc["points"] = list(points)
+        sw = parse_sweep(_nested(doc), overrides=self.overrides)
+        res = run_sweep(sw, self.dir / "sweeps" / name, workers=self.workers, progress=self.progress)
+        return [(p, *res.rows[p.run_id][:1], res.rows[p.run_id][2]) for p in sw.points]
+
+    def run_dir(self, sweep_name, point):
+        """The run directory of `point` of sweep `sweep_name` (its trace.parquet, summary.json, ...)."""
+        return self.dir / "sweeps" / sweep_name / "runs" / point.run_id
+
+    def write_csv(self, name, rows, columns=None):
+        """Write rows (dicts) as DIR/name: one header line, the columns in `columns` order (default: the first
+        row's keys); floats written exactly (repr), None as an empty field."""
+        columns = list(columns or (rows[0].keys() if rows else ()))
+        with open(self.dir / name, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(columns)
+            for r in rows:
+                w.writerow(["" if r.get(c) is None else repr(float(r[c])) if isinstance(r.get(c), float)
+                            else r.get(c) for c in columns])
+        return self.dir / name
+
+    def write_json(self, name, data):
+        (self.dir / name).write_text(json.dumps(data, indent=1, default=_json_default))
+        return self.dir / name
+
+    def save_figure(self, fig, name):
+        """Save matplotlib figure `fig` as DIR/name (PNG, 110 dpi) and close it."""
+        import matplotlib.pyplot as plt
+        fig.savefig(self.dir / name, dpi=110, bbox_inches="tight")
+        plt.close(fig)
+        return self.dir / name
+
+
+def _toml(value):
+    from .scenario import _toml_value
+    return _toml_value(value)
+
+
+def _nested(doc):
+    """A sweep doc with dotted keys in [set]/[grid]/[[points]] turned into the nested tables a TOML file gives."""
+    def nest(flat):
+        out = {}
+        for k, v in flat.items():
+            section, _, key = k.partition(".")
+            out.setdefault(section, {})[key] = v
+        return out
+    out = {"base": doc["base"], "set": nest(doc["set"])}
+    if "grid" in doc:
+        out["grid"] = nest(doc["grid"])
+    if "points" in doc:
+        out["points"] = [nest(p) for p in doc["points"]]
+    return out
+
+
+def _json_default(x):
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return str(x)
+
+
+def check_overrides(overrides):
+    """Parse every --set before anything runs (ScenarioError naming the bad one)."""
+    for item in overrides:
+        parse_override(item)
+    scenario_parameters(Study("check", Path("."), overrides=tuple(overrides)).scenario())
+
+
+def run_study(name, out, quick=False, workers=None, overrides=(), progress=True):
+    """Run study `name` into directory `out` (replaced whole at the end); returns study.json's content.
+
+    Bad input (an unknown study, a --set the scenario refuses, an unusable --out) raises before anything is
+    simulated; a failing study leaves the old `out` as it was."""
+    module = study_module(name)
+    try:
+        check_overrides(overrides)
+    except ScenarioError as e:
+        raise StudyError(f"--set: {e}") from None
+    out = check_out_dir(out)
+    stage = out.with_name(f".{out.name}.stage-{os.getpid()}")
+    shutil.rmtree(stage, ignore_errors=True)
+    stage.mkdir(parents=True)
+    try:
+        study = Study(name, stage, quick, workers, tuple(overrides), progress)
+        t0 = time.perf_counter()
+        module.run(study)
+        info = {"study": name, "title": module.TITLE, "quick": quick, "overrides": list(overrides),
+                "wall_s": time.perf_counter() - t0, **study.meta}
+        files = {p.name: p.read_bytes() for p in sorted(stage.iterdir()) if p.is_file()}
+        files["study.json"] = json.dumps(info, indent=1, default=_json_default)
+        dirs = [p for p in stage.iterdir() if p.is_dir()]
+        commit_run(out, {**files, **{d.name: d for d in dirs}})
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+    return info
+
+
+def finite(x):
+    """x as a float if finite, else None (so a CSV cell stays empty instead of holding 'nan')."""
+    return float(x) if x is not None and math.isfinite(x) else None
