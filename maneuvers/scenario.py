@@ -2,7 +2,6 @@
 
     [vehicle]   tractor_suspension = "oe" | "balanced";  trailer_suspension = "oe" | "balanced"
                 load = "empty" | "half" | "full"  (or payload_kg = number);  payload_offset_m (+ = left)
-                tractor_aux_roll_nm_per_deg, trailer_aux_roll_nm_per_deg: auxiliary roll stiffness per air axle
     [maneuver]  kind = "lane_change" | "steady_cornering" | "tilt_table";  speed_mph;  duration_s
                 lane_change: offset_m (3.66), transition_m (0 = the length giving 0.15 g, paths.py), lead_in_m
                 steady_cornering: radius_ft, straight_ft, direction = "left" | "right", clothoid_m
@@ -41,11 +40,10 @@ import numpy as np
 from semiroll.parameters import ParameterError, resolve_path
 from semiroll.pneumatics.layout import BORE, Failures, unit_layout
 from semiroll.pneumatics.units import FT, IN, MPH
-from semiroll.vehicle.parameters import AUX_ROLL_AIR, SCENARIO_PARTS, Parameters
+from semiroll.vehicle.parameters import SCENARIO_PARTS, Parameters
 
 from .paths import lane_change, steady_cornering
 
-AUX_ROLL_DEG = AUX_ROLL_AIR * math.pi / 180.0     # N m/deg
 DEFAULT_PARAMETERS = Parameters()                 # the shipped parameter set (parameters/*.toml)
 STEP_HZ = 1000            # simulation step rate, 1/s: vehicle/model.py's option.timestep = 1 ms (test_scenario_errors)
 BENT_ROD_MAX = 3.0 * IN   # m: the leveling valve's rod-offset range (pneumatics/layout.py validates +-3 in)
@@ -69,9 +67,7 @@ CHOICES = {
 SCHEMA = {
     "vehicle": {"tractor_suspension": ("balanced", None), "trailer_suspension": ("balanced", None),
                 "load": ("full", None), "payload_kg": (-1.0, (-1.0, 30000.0)),
-                "payload_offset_m": (0.0, (-1.0, 1.0)),
-                "tractor_aux_roll_nm_per_deg": (AUX_ROLL_DEG, (0.0, 1e6)),
-                "trailer_aux_roll_nm_per_deg": (AUX_ROLL_DEG, (0.0, 1e6))},
+                "payload_offset_m": (0.0, (-1.0, 1.0))},
     "maneuver": {"kind": ("lane_change", None), "speed_mph": (35.0, (5.0, 70.0)), "duration_s": (20.0, (1.0, 600.0)),
                  "offset_m": (3.66, (-10.0, 10.0)), "transition_m": (0.0, (0.0, 500.0)),
                  "lead_in_m": (60.0, (10.0, 2000.0)),
@@ -363,9 +359,7 @@ def scenario_parameters(sc):
         payload = DEFAULT_PARAMETERS.with_overrides(given).payload
         mass = v["payload_kg"] if v["load"] == "custom" else \
             {"empty": 0.0, "half": payload.half_load_mass, "full": payload.mass}[v["load"]]
-        k_t, k_r = (math.degrees(v[f"{u}_aux_roll_nm_per_deg"]) for u in ("tractor", "trailer"))   # N m/rad
-        overrides = {"drive_suspension.aux_roll_stiffness": k_t, "trailer_suspension.aux_roll_stiffness": k_r,
-                     "payload.mass": mass, "payload.lateral_offset": v["payload_offset_m"]}
+        overrides = {"payload.mass": mass, "payload.lateral_offset": v["payload_offset_m"]}
         overrides.update(given)
         return DEFAULT_PARAMETERS.with_overrides(overrides)
     except ParameterError as e:

@@ -8,6 +8,8 @@ File format (one table per parameter, SI values, the unit in the key as Project 
     value = 919370.0                           # number, list of numbers, or string
     range = [1.0e5, 5.0e6]                     # valid range (each element of a list), physically motivated
     source = "seed Table B-1 ..."              # seed table/equation, a named publication, or "assumed: reason"
+    band = [8.0e5, 1.2e6]                      # optional: the band that measurements or sources allow (a study
+    band_source = "SAE 922426 Table B-1 ..."   #   sweeps across it); with its own source, inside the range
 
 Keys map to dataclass fields by introspection: field name + "_" + one of the unit tokens in UNITS (or the bare
 field name for a dimensionless value). Nothing is converted: the number in the file is the number the model
@@ -41,7 +43,7 @@ UNITS = {
     # are evaluated (pneumatics/airspring.py)
     "poly": "polynomial coefficients, highest power first (units: see the field name)",
 }
-ENTRY_KEYS = {"value", "range", "source"}
+ENTRY_KEYS = {"value", "range", "source", "band", "band_source"}
 KINDS = {float: (int, float), int: int, tuple: list, str: str, bool: bool}   # field annotation -> TOML value types
 KIND_NAMES = {float: "a number", int: "an integer", tuple: "a list of numbers", str: "a string", bool: "true or false"}
 DIMENSIONLESS = "-"
@@ -63,6 +65,8 @@ class Entry:
     value: object       # float, tuple of floats, int or str
     range: tuple        # (lo, hi) for numbers, None for strings
     source: str
+    band: tuple = None  # (lo, hi): what measurements or sources allow (studies sweep it), or None
+    band_source: str = ""
 
 
 def _field_of(key, names):
@@ -152,11 +156,27 @@ def read(part, names, annotations=None):
         if kind in KINDS and not isinstance(raw, KINDS[kind]) or (isinstance(raw, bool) and kind is not bool):
             raise ParameterError(f"{where} = {raw!r} must be {KIND_NAMES[kind]} (the field is {kind.__name__})")
         value = _check_value(where, raw, rng, kind is int, unit)
-        out[field] = Entry(field, key, unit, value, rng, source.strip())
+        band, band_source = _band(where, entry, rng)
+        out[field] = Entry(field, key, unit, value, rng, source.strip(), band, band_source)
     missing = [n for n in names if n not in out]
     if missing:
         raise ParameterError(f"parameter file {path.name} has no entry for {missing}")
     return out
+
+
+def _band(where, entry, rng):
+    """(band, band_source) of a file entry: both or neither; a number band [lo, hi] inside the entry's range."""
+    if ("band" in entry) != ("band_source" in entry):
+        raise ParameterError(f"{where}: band and band_source go together (the band's own source)")
+    if "band" not in entry:
+        return None, ""
+    band, text = entry["band"], entry["band_source"]
+    if rng is None or not (isinstance(band, list) and len(band) == 2 and all(_is_number(v) for v in band)
+                           and rng[0] <= band[0] <= band[1] <= rng[1]):
+        raise ParameterError(f"{where}: band = {band!r} must be [lo, hi] with lo <= hi inside the range {rng!r}")
+    if not isinstance(text, str) or not text.strip():
+        raise ParameterError(f"{where}: band_source must be a non-empty string")
+    return (float(band[0]), float(band[1])), text.strip()
 
 
 _ENTRIES = {}     # part -> {field: Entry}, as read from its file
@@ -262,8 +282,8 @@ def _plain(v):
 
 
 def resolved(params):
-    """The complete parameter set as a plain dict: {part: {key: {value, unit, range, source}}}; a value that
-    differs from its file says so in its source."""
+    """The complete parameter set as a plain dict: {part: {key: {value, unit, range, source[, band,
+    band_source]}}}; a value that differs from its file says so in its source."""
     out = {}
     for f in dataclasses.fields(params):
         obj = getattr(params, f.name)
@@ -272,5 +292,7 @@ def resolved(params):
             v = getattr(obj, name)
             source = e.source if v == e.value else f"override (file value {_plain(e.value)!r}: {e.source})"
             rows[e.key] = {"value": _plain(v), "unit": e.unit, "range": _plain(e.range), "source": source}
+            if e.band is not None:
+                rows[e.key].update(band=list(e.band), band_source=e.band_source)
         out[f.name] = rows
     return out

@@ -14,13 +14,15 @@ from pathlib import Path
 
 
 def scenario(path=None, set=(), **sections):
-    """A resolved, validated scenario (dict of sections): the scenario file `path` (None: the defaults), then
+    """A resolved, validated scenario (dict of sections): the scenario file `path` (a path, or the name of a
+    shipped scenario such as "lane_change_35mph"; None: the defaults), then
     `sections` (section name -> {field: value}, e.g. maneuver={"speed_mph": 40}), then `set` ("section.key=value"
     strings, as `semiroll run --set`). Raises ScenarioError naming the field."""
     from semiroll.maneuvers.scenario import ScenarioError, load, resolve
     if isinstance(set, (str, bytes)):
         raise ScenarioError(f"set = {set!r} must be a list of 'section.key=value' strings, e.g. set=[{set!r}]")
-    base = load(path) if path is not None else resolve(None)
+    from semiroll.resources import scenario_file
+    base = load(scenario_file(path)) if path is not None else resolve(None)
     for name, fields in sections.items():
         if not isinstance(fields, dict):
             raise ScenarioError(f"{name}={fields!r} must be a dict of the [{name}] section's fields, "

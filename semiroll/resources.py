@@ -25,10 +25,13 @@ def scenarios_dir():
 
 
 def scenario_file(name):
-    """Path of scenario or sweep file `name`: as given if it exists, else the shipped file of that name (so
-    `semiroll run lane_change_35mph.toml` works from any directory); the path as given otherwise."""
+    """Path of scenario or sweep file `name`: as given if it exists, else the shipped file of that name, with or
+    without its .toml (so `semiroll run lane_change_35mph` works from any directory); the path as given
+    otherwise."""
     path = Path(name)
-    shipped = scenarios_dir() / path.name
-    if not path.exists() and path.parent == Path(".") and shipped.is_file():
-        return shipped
+    if path.exists() or path.parent != Path("."):
+        return path
+    for shipped in (scenarios_dir() / path.name, scenarios_dir() / f"{path.name}.toml"):
+        if shipped.is_file():
+            return shipped
     return path

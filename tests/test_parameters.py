@@ -18,7 +18,7 @@ from semiroll.parameters import ParameterError, apply_overrides, sourced
 from semiroll.pneumatics.units import G0, IN, LB, LBF, PSI
 from semiroll.resources import mjcf_dir, parameters_dir
 from semiroll.vehicle.model import build_model
-from semiroll.vehicle.parameters import AUX_ROLL_AIR, Parameters
+from semiroll.vehicle.parameters import Parameters
 from semiroll.vehicle.statics import static_loads
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -83,7 +83,9 @@ def test_file_values_are_the_seed_numbers():
     assert p.tire.vertical_stiffness == 919370.0 and p.tank.gauge_pressure == 120 * PSI
     assert p.tractor_airspring.design_height == 11 * IN and p.trailer_airspring.design_height == 8 * IN
     assert p.fifth_wheel.pitch_range == (math.radians(-11), math.radians(7))
-    assert AUX_ROLL_AIR == 50_000 * IN * LBF / math.radians(1.0)
+    for part in ("steer_suspension", "drive_suspension", "trailer_suspension"):   # TruckSim's 8500 N m/deg
+        assert getattr(p, part).aux_roll_stiffness == pytest.approx(8500.0 / math.radians(1.0), rel=1e-15)
+    assert p.fifth_wheel.roll_stiffness == pytest.approx(100_000.0 / math.radians(1.0), rel=1e-15)
     assert p.gas.p_atm == 101300.0
 
 
@@ -196,11 +198,11 @@ def test_scenario_overrides_a_part_and_keeps_it_in_the_resolved_scenario():
     assert p.payload.mass == 45049 * LB                      # vehicle.load = full, from the [vehicle] section
     again = SC.resolve(tomllib.loads(SC.dumps(sc)))          # the written scenario reproduces the parameters
     assert again == sc and SC.scenario_parameters(again) == p
-    # the scenario's own vehicle fields still work, and a [part] table comes after them
-    sc2 = SC.resolve({"vehicle": {"load": "half", "tractor_aux_roll_nm_per_deg": 1000.0}})
+    # the scenario's own vehicle fields still work beside a [part] table
+    sc2 = SC.resolve({"vehicle": {"load": "half"}, "drive_suspension": {"aux_roll_stiffness": 1000.0}})
     p2 = SC.scenario_parameters(sc2)
-    assert p2.payload.mass == 22525 * LB and p2.drive_suspension.aux_roll_stiffness == pytest.approx(1000.0 * 180 / math.pi)
-    assert p2.steer_suspension.aux_roll_stiffness == 0.0
+    assert p2.payload.mass == 22525 * LB and p2.drive_suspension.aux_roll_stiffness == 1000.0
+    assert p2.trailer_suspension.aux_roll_stiffness == Parameters().trailer_suspension.aux_roll_stiffness
     sc3 = SC.resolve({"vehicle": {"load": "half"}, "payload": {"mass": 5000.0}})
     assert SC.scenario_parameters(sc3).payload.mass == 5000.0
 

@@ -94,7 +94,7 @@ def test_steady_cornering_follows_the_path_at_v2_over_r():
 def test_auxiliary_roll_stiffness_adds_minus_k_phi_on_each_axle_roll_joint():
     """Two vehicles that differ only in the axle/arm roll stiffness: at the same state the callback's generalized
     forces differ by exactly -k_aux phi on each air axle's roll joint and nowhere else."""
-    from semiroll.vehicle.parameters import AUX_ROLL_AIR, Parameters
+    from semiroll.vehicle.parameters import Parameters
     soft = VehicleSim(parameters=Parameters().with_overrides({"drive_suspension.aux_roll_stiffness": 0.0,
                                                               "trailer_suspension.aux_roll_stiffness": 0.0}))
     stiff = VehicleSim(Vehicle())
@@ -106,6 +106,6 @@ def test_auxiliary_roll_stiffness_adds_minus_k_phi_on_each_axle_roll_joint():
     diff = stiff.data.qfrc_passive - soft.data.qfrc_passive
     expect = np.zeros_like(diff)
     for a, p in phi.items():
-        expect[stiff.model.joint(f"{a}_roll").dofadr[0]] = -AUX_ROLL_AIR * p
+        part = "drive_suspension" if a.startswith("tractor") else "trailer_suspension"
+        expect[stiff.model.joint(f"{a}_roll").dofadr[0]] = -getattr(Parameters(), part).aux_roll_stiffness * p
     assert np.allclose(diff, expect, rtol=1e-12, atol=1e-6)
-    assert AUX_ROLL_AIR == pytest.approx(50_000 * 0.0254 * 4.4482216152605 * 180 / np.pi, rel=1e-12)

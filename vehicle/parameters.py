@@ -156,7 +156,6 @@ _alias(Trailer, "body", ("tare_mass", "tare_cg_x", "tare_cg_z", "kingpin_z", "ki
 _alias(Trailer, "suspension", ("damping", "damper_spacing", "airspring_spacing", "airspring_motion_ratio"))
 
 PAYLOAD_KG = {"empty": 0.0, "half": Payload().half_load_mass, "full": Payload().mass}   # seed Table 6-1
-AUX_ROLL_AIR = DRIVE_SUSPENSION.aux_roll_stiffness     # N m/rad per air axle (50,000 in-lb/deg, assumed)
 
 
 @dataclass(frozen=True)
