@@ -4,7 +4,8 @@ maneuvers/studies/ with the same lifecycle.
 A study module defines NAME (the command's name), TITLE (one line), FILES (the files it always writes, for the
 tests and --help) and ``run(study)``, which writes its files into ``study.dir`` through the helpers below and
 puts its headline numbers in ``study.meta``. The framework then writes study.json (title, the user's --set
-overrides, wall time, whether the set-up was shortened, the meta) and commits the whole directory at once
+overrides, wall time, whether the set-up was shortened, the meta) and parameters.json (the parameter set with the
+user's --set, as a run directory's) and commits the whole directory at once
 (maneuvers/store.py commit_run: a reader of DIR sees the complete old study or the complete new one). A study's
 runs of the vehicle go through the sweep machinery (``study.sweep``) into DIR/sweeps/<name>/ (one run directory
 per point, with its trace, as ``semiroll sweep`` writes them), so every number in a table can be traced to the
@@ -23,6 +24,8 @@ import shutil
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from semiroll.parameters import resolved
 
 from .scenario import ScenarioError, parse_override, scenario_parameters
 from .store import check_out_dir, commit_run
@@ -167,6 +170,7 @@ def run_study(name, out, quick=False, workers=None, overrides=(), progress=True)
                 "wall_s": time.perf_counter() - t0, **study.meta}
         files = {p.name: p.read_bytes() for p in sorted(stage.iterdir()) if p.is_file()}
         files["study.json"] = json.dumps(info, indent=1, default=_json_default)
+        files["parameters.json"] = json.dumps(resolved(study.parameters()), indent=1)
         dirs = [p for p in stage.iterdir() if p.is_dir()]
         commit_run(out, {**files, **{d.name: d for d in dirs}})
     finally:

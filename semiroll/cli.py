@@ -460,7 +460,8 @@ def _bad_input_errors():
     from semiroll.maneuvers.store import RunDirError, StoreError
     from semiroll.maneuvers.study import StudyError
     from semiroll.maneuvers.sweepfile import SweepError
-    return BadInput, ScenarioError, StoreError, RunDirError, SweepError, StudyError
+    from semiroll.viz.report import ReportError
+    return BadInput, ScenarioError, StoreError, RunDirError, SweepError, StudyError, ReportError
 
 
 def _internal_error(command, exc):

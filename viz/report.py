@@ -1,0 +1,264 @@
+"""The generated report (``semiroll report STUDIES --out docs/report.md``): every number read from the study outputs.
+
+STUDIES is the directory ``semiroll study all --out STUDIES`` wrote: one subdirectory per study (roll-budget,
+ninedof, ch6, sensitivity), each with study.json (set-up, wall time, overrides), parameters.json (the parameter
+set it ran with), claims.json (our finding for each seed claim, maneuvers/studies/*.py), its CSV tables and PNG
+figures. The report is markdown: the parameter values that decide the answer (with source and measured band),
+one row per seed claim (viz/seed_claims.py: the seed's statement and number; ours, the difference, whether it
+holds, why they can differ), then per study its tables (rendered from its CSV files) and figures (copied beside
+the report into <stem>_figures/). Nothing in it is typed: a study that is missing is reported as missing, a
+shortened (--quick) study is flagged at the top.
+"""
+import csv
+import json
+import math
+import shutil
+from pathlib import Path
+
+from semiroll.maneuvers.study import STUDIES
+
+from .seed_claims import CLAIMS
+
+CONFIGS = (("oe", "oe"), ("balanced", "oe"), ("oe", "balanced"), ("balanced", "balanced"))
+LABEL = {"oe": "OE", "balanced": "BA"}
+LOADS = ("empty", "half", "full")
+UNITS_ = ("tractor", "trailer")
+DEG = math.pi / 180.0
+# the parameters that decide the BA-vs-OE answer, shown with their sources and bands
+KEY_PARAMETERS = (("steer_suspension", "aux_roll_stiffness_nm_per_rad"),
+                  ("drive_suspension", "aux_roll_stiffness_nm_per_rad"),
+                  ("trailer_suspension", "aux_roll_stiffness_nm_per_rad"),
+                  ("fifth_wheel", "roll_stiffness_nm_per_rad"),
+                  ("fifth_wheel", "roll_lash_rad"),
+                  ("oe_leveling_valve", "fill_max_m2"),
+                  ("balanced_leveling_valve", "fill_max_m2"))
+
+
+class ReportError(ValueError):
+    """The studies directory cannot be read (missing, or a study's file is malformed)."""
+
+
+def read_csv(path):
+    """Rows of a study CSV as dicts; numbers as floats, empty cells as None."""
+    with open(path, newline="") as f:
+        return [{k: _cell(v) for k, v in row.items()} for row in csv.DictReader(f)]
+
+
+def _cell(v):
+    if v is None or v == "":
+        return None
+    try:
+        return float(v)
+    except ValueError:
+        return v
+
+
+def fmt(v, digits=3):
+    """A table cell: numbers to `digits` significant figures, None as a dash."""
+    if v is None:
+        return "–"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        if not math.isfinite(v):
+            return "–"
+        if v == 0:
+            return "0"
+        mag = math.floor(math.log10(abs(v)))
+        return f"{v:.{max(0, digits - 1 - mag)}f}" if -3 <= mag < 6 else f"{v:.{digits - 1}e}"
+    return str(v)
+
+
+def table(header, rows):
+    """A markdown table."""
+    esc = [[fmt(c).replace("|", "\\|") for c in r] for r in rows]
+    return "\n".join(["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] +
+                     ["| " + " | ".join(r) + " |" for r in esc])
+
+
+def csv_table(path, columns=None, rename=None):
+    """A CSV file rendered as a markdown table (all columns, or `columns` in order)."""
+    rows = read_csv(path)
+    columns = columns or (list(rows[0]) if rows else [])
+    rename = rename or {}
+    return table([rename.get(c, c) for c in columns], [[r.get(c) for c in columns] for r in rows])
+
+
+def load_study(directory):
+    """(study.json, claims.json, parameters.json) of a study directory; None if the study is absent."""
+    d = Path(directory)
+    if not (d / "study.json").is_file():
+        return None
+    try:
+        info = json.loads((d / "study.json").read_text())
+        claims = json.loads((d / "claims.json").read_text()) if (d / "claims.json").is_file() else {}
+        params = json.loads((d / "parameters.json").read_text()) if (d / "parameters.json").is_file() else {}
+    except ValueError as e:
+        raise ReportError(f"{d}: a study file is not valid JSON: {e}") from None
+    return info, claims, params
+
+
+def reduction(ba, oe):
+    """Percent change of BA against OE (negative: BA lower)."""
+    return None if ba is None or oe is None or not oe else 100.0 * (ba / oe - 1.0)
+
+
+def config_name(tractor, trailer):
+    return f"{LABEL[tractor]}/{LABEL[trailer]}"
+
+
+def pivot(rows, metric, **where):
+    """{(load, config): value} of `metric` for the rows matching `where` (e.g. speed_mph=35.0, path="0.15g")."""
+    out = {}
+    for r in rows:
+        if all(r.get(k) == v for k, v in where.items()):
+            out[(r["load"], config_name(r["tractor_suspension"], r["trailer_suspension"]))] = r.get(metric)
+    return out
+
+
+def config_table(rows, metric_stem, **where):
+    """Markdown table: one row per configuration; per load and unit the metric and its change against OE/OE."""
+    header = ["configuration"] + [f"{load} {u}" for load in LOADS for u in UNITS_]
+    body = []
+    for tractor, trailer in CONFIGS:
+        name = config_name(tractor, trailer)
+        cells = [name]
+        for load in LOADS:
+            for u in UNITS_:
+                p = pivot(rows, f"{metric_stem}_{u}", **where)
+                v, ref = p.get((load, name)), p.get((load, "OE/OE"))
+                ch = reduction(v, ref)
+                cells.append(None if v is None else f"{fmt(v)}" + ("" if name == "OE/OE" or ch is None
+                                                                   else f" ({ch:+.1f} %)"))
+        body.append(cells)
+    return table(header, body)
+
+
+def _figures(study_dir, figures_dir, prefix, rel):
+    """Copy a study's PNGs beside the report; markdown image lines."""
+    lines = []
+    for png in sorted(Path(study_dir).glob("*.png")):
+        target = figures_dir / f"{prefix}_{png.name}"
+        shutil.copyfile(png, target)
+        lines.append(f"![{prefix} {png.stem}]({rel}/{target.name})")
+    return lines
+
+
+def _parameter_rows(params):
+    rows = []
+    for part, key in KEY_PARAMETERS:
+        e = params.get(part, {}).get(key)
+        if e is None:
+            continue
+        value, unit, band = e["value"], e["unit"], e.get("band")
+        per_deg = unit == "N m/rad"
+        show = (lambda x: fmt(x * DEG / 1000.0) + " kN·m/deg") if per_deg else (lambda x: f"{fmt(x)} {unit}")
+        rows.append([f"{part}.{key}", show(value), "–" if band is None else f"{show(band[0])} – {show(band[1])}",
+                     _short(e["source"]), _short(e.get("band_source", ""))])
+    return rows
+
+
+def _short(text, n=260):
+    text = " ".join(str(text).split())
+    return text if len(text) <= n else text[:n - 1].rsplit(" ", 1)[0] + " …"
+
+
+def claim_rows(studies):
+    rows = []
+    for c in CLAIMS:
+        st = studies.get(c.study)
+        ours = None if st is None else st[1].get(c.id)
+        if ours is None:
+            rows.append([c.id, c.where, c.statement, fmt(c.seed_value) + c.unit if c.seed_value is not None else "–",
+                         "not computed" if st else f"study {c.study} not run", "–", "–", c.why])
+            continue
+        value = ours.get("value")
+        diff = (value - c.seed_value) if isinstance(value, (int, float)) and c.seed_value is not None else None
+        holds = ours.get("holds")
+        rows.append([c.id, c.where, c.statement,
+                     "–" if c.seed_value is None else f"{fmt(c.seed_value)} {c.unit}".strip(),
+                     ours.get("text", fmt(value)),
+                     "–" if diff is None else f"{diff:+.1f} {c.unit}".strip(),
+                     "–" if holds is None else ("holds" if holds else "does not hold"), c.why])
+    return rows
+
+
+def write_report(studies_dir, out):
+    """Write the report markdown `out` (and its figures in <stem>_figures/) from `studies_dir`; returns out."""
+    studies_dir, out = Path(studies_dir), Path(out)
+    if not studies_dir.is_dir():
+        raise ReportError(f"{studies_dir} is not a directory: give the --out of `semiroll study all`")
+    studies = {name: load_study(studies_dir / name) for name in STUDIES}
+    if not any(studies.values()):
+        raise ReportError(f"{studies_dir} holds no study outputs (subdirectories {', '.join(STUDIES)} with "
+                          f"study.json): run `semiroll study all --out {studies_dir}` first")
+    figures = out.with_name(out.stem + "_figures")
+    shutil.rmtree(figures, ignore_errors=True)
+    figures.mkdir(parents=True)
+    rel = figures.name
+    lines = ["# semiroll report: the seed's numbers beside ours", "",
+             f"Generated by `semiroll report {studies_dir}` from the outputs of `semiroll study all`; every table is "
+             "read from the study files (CSV, JSON), nothing is typed. Percentages are BA against OE: "
+             "100·(BA/OE − 1), negative where balanced is lower.", ""]
+    ran = {n: s for n, s in studies.items() if s}
+    quick = [n for n, s in ran.items() if s[0].get("quick")]
+    if quick:
+        lines += [f"> **Shortened set-up**: {', '.join(quick)} ran with --quick (fewer points, shorter maneuvers); "
+                  "the numbers below are not the full studies'.", ""]
+    missing = [n for n, s in studies.items() if not s]
+    if missing:
+        lines += [f"> Not run: {', '.join(missing)}.", ""]
+    lines += ["## Studies", "", table(["study", "title", "wall time (s)", "--set", "headline"],
+                                      [[n, s[0].get("title"), s[0].get("wall_s"), " ".join(s[0].get("overrides", []))
+                                        or "–", s[0].get("headline", "–")] for n, s in ran.items()])]
+    timed = [s[0]["wall_s"] for n, s in ran.items() if n in ("ninedof", "ch6", "sensitivity")]
+    if timed:
+        lines += ["", f"Chapter 5 + 6 + sensitivity wall time: {sum(timed):.0f} s."]
+    params = next((s[2] for s in ran.values() if s[2]), {})
+    if params:
+        lines += ["", "## The parameters that decide the answer", "",
+                  "As the studies ran them (their parameters.json). The band is what measurements or other sources "
+                  "allow; the sensitivity study sweeps it.", "",
+                  table(["parameter", "value", "band", "source", "band source"], _parameter_rows(params))]
+    lines += ["", "## The seed's claims", "",
+              table(["id", "seed §", "the seed says", "seed", "ours", "difference", "verdict", "why they can differ"],
+                    claim_rows(studies))]
+    sections = {"roll-budget": "Roll-stiffness budget", "sensitivity": "Sensitivity of the BA-vs-OE reduction",
+                "ninedof": "Chapter 5: the 9-DOF truck", "ch6": "Chapter 6: the tractor-semitrailer"}
+    for name, title in sections.items():
+        s = studies.get(name)
+        lines += ["", f"## {title}", ""]
+        if not s:
+            lines.append(f"Not run (`semiroll study {name}`).")
+            continue
+        lines += _study_body(name, studies_dir / name)
+        lines += [""] + _figures(studies_dir / name, figures, name, rel)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text("\n".join(lines) + "\n")
+    return out
+
+
+def _study_body(name, d):
+    """The tables of one study, from its CSV files."""
+    lines = []
+    if name == "ch6" and (d / "lane_change.csv").is_file():
+        lc = read_csv(d / "lane_change.csv")
+        for path in sorted({r.get("path") for r in lc if r.get("path")}):
+            speeds = sorted({r["speed_mph"] for r in lc if r.get("path") == path})
+            for v in speeds:
+                lines += [f"Single lane change, path {path}, {fmt(v)} mph: peak-to-peak roll (deg) and its change "
+                          "against OE/OE", "", config_table(lc, "p2p_roll_deg", speed_mph=v, path=path), ""]
+        if (d / "steady_cornering.csv").is_file():
+            sc = read_csv(d / "steady_cornering.csv")
+            lines += ["Steady cornering: maximum roll (deg, the seed's metric) and its change against OE/OE", "",
+                      config_table(sc, "peak_roll_deg"), "",
+                      "Steady cornering: steady roll (deg) and its change against OE/OE", "",
+                      config_table(sc, "steady_roll_deg"), ""]
+        return lines
+    for csv_path in sorted(d.glob("*.csv")):
+        rows = read_csv(csv_path)
+        if len(rows) > 40:          # time series: shown as figures, not tables
+            lines.append(f"`{csv_path.name}`: {len(rows)} rows (time series; see the figures).")
+            continue
+        lines += [f"`{csv_path.name}`:", "", csv_table(csv_path), ""]
+    return lines
