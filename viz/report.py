@@ -223,11 +223,9 @@ def write_report(studies_dir, out):
     lines += ["", "## The seed's claims", "",
               table(["id", "seed §", "the seed says", "seed", "ours", "difference", "verdict", "why they can differ"],
                     claim_rows(studies))]
-    sections = {"roll-budget": "Roll-stiffness budget", "sensitivity": "Sensitivity of the BA-vs-OE reduction",
-                "ninedof": "Chapter 5: the 9-DOF truck", "ch6": "Chapter 6: the tractor-semitrailer"}
-    for name, title in sections.items():
+    for name in STUDIES:
         s = studies.get(name)
-        lines += ["", f"## {title}", ""]
+        lines += ["", f"## {s[0].get('title', name) if s else name}", ""]
         if not s:
             lines.append(f"Not run (`semiroll study {name}`).")
             continue
