@@ -92,8 +92,9 @@ def test_tilt_table_static_rollover_threshold_of_the_loaded_van(tmp_path):
 
 
 def test_rollover_stops_with_status_keeps_partial_trace_and_exits_nonzero(tmp_path):
-    """45 mph on R = 262.5 ft asks for 0.51 g, beyond the loaded trailer's ~0.34 g threshold."""
-    code = main(["run", str(SCENARIOS / "steady_cornering_28mph.toml"), "--set", "maneuver.speed_mph=45",
+    """50 mph on R = 262.5 ft asks for 0.64 g, far beyond the loaded trailer's ~0.34 g threshold (at 45 mph a lifted
+    drive wheel spins up first, which stops the run with that status instead)."""
+    code = main(["run", str(SCENARIOS / "steady_cornering_28mph.toml"), "--set", "maneuver.speed_mph=50",
                  "--set", "maneuver.duration_s=20", "--out", str(tmp_path)])
     s = json.loads((tmp_path / "summary.json").read_text())
     assert code == 1 and s["status"].startswith("rollover at t = ")
@@ -131,11 +132,13 @@ def test_trace_airspring_forces_are_the_applied_eq16_forces(tmp_path):
 
 
 def test_air_supplied_counts_what_the_check_valves_pass_and_never_falls(tmp_path):
-    """Full load in a turn: the trailer's loaded-side airsprings rise above the 120-psig tank, so their valve's fill
-    port flows backward into the supply pipe (down to its check valve) and the fill-port total goes negative.
-    air_supplied_kg counts the check valves instead: air drawn from the tanks, non-negative and non-decreasing."""
+    """Full load in a turn on a 100-psig tank: the trailer's loaded-side airsprings rise above the tank, so their
+    valve's fill port flows backward into the supply pipe (down to its check valve) and the fill-port total goes
+    negative. air_supplied_kg counts the check valves instead: air drawn from the tanks, non-negative and
+    non-decreasing."""
     from semiroll.maneuvers.run import build
-    sc = resolve(None, ['maneuver.kind="steady_cornering"', 'vehicle.tractor_suspension="oe"', "maneuver.duration_s=7"])
+    sc = resolve(None, ['maneuver.kind="steady_cornering"', 'vehicle.tractor_suspension="oe"', "maneuver.duration_s=7",
+                        "tank.gauge_pressure=6.9e5"])
     sim, _, _ = build(sc)
     import mujoco
     fill, check = [], []
