@@ -250,20 +250,17 @@ def stiffness(record, amplitude):
 
 
 def fifth_wheel_fit(record):
-    """(lash rad, stiffness beyond N m/rad): the largest |angle| whose moment is zero, and the least-squares slope
-    of the moment against (angle - lash sgn angle) beyond it."""
+    """(lash rad, stiffness beyond N m/rad): on each side the straight line through the readings whose moment is
+    not zero, M = k (angle -+ lash); lash where it crosses zero (so the test's angle grid does not limit it), both
+    as the mean of the two sides."""
     a, mom = record.angle, record.readings[:, 0]
-    scale = np.max(np.abs(mom))
-    free = np.abs(mom) <= 1e-12 * scale
-    lash = float(np.max(np.abs(a[free])))
-    beyond = np.abs(a) > lash
-    x = a[beyond] - np.sign(a[beyond]) * lash
-    return lash, float(np.dot(x, mom[beyond]) / np.dot(x, x)), lash_bracket(a, free)
-
-
-def lash_bracket(angles, free):
-    """(largest free |angle|, smallest stiff |angle|): the test's resolution of the lash."""
-    return float(np.max(np.abs(angles[free]))), float(np.min(np.abs(angles[~free])))
+    engaged = np.abs(mom) > 1e-12 * np.max(np.abs(mom))
+    fits = []
+    for side in (1.0, -1.0):
+        sel = engaged & (side * a > 0.0)
+        k, b = np.polyfit(a[sel], mom[sel], 1)
+        fits.append((-side * b / k, k))
+    return float(np.mean([f[0] for f in fits])), float(np.mean([f[1] for f in fits]))
 
 
 # ------------------------------------------------------------------------------------------------ formulas
@@ -363,21 +360,26 @@ class Measured:
     tire: np.ndarray
     total_on_tires_closed: np.ndarray
     fifth_wheel_lash: float
-    fifth_wheel_lash_bracket: tuple
     fifth_wheel_stiffness: float
     records: dict                     # name -> Record
     hysteresis: dict                  # name -> per-axle largest up/down difference (N m, or rad for tires)
     air_mass_drift: dict           # name -> relative change of the air mass (no valve flows: ~0)
 
 
+CLOSED_HOLD = 0.2      # s: a closed suspension has nothing to settle (the reading is the state at the angle)
+TIRE_HOLD = 0.8        # s: the axles settle on their tires (roll mode ~14 Hz, damping ratio 0.1-0.2)
+
+
 def measure(parameters=Parameters(), test=RollTest()):
-    """Run every roll test of the budget on `parameters` (see the module docstring)."""
+    """Run every roll test of the budget on `parameters` (see the module docstring); `test` sets the amplitude,
+    the ramps and the OE test's hold (the closed and tire tests hold CLOSED_HOLD and TIRE_HOLD)."""
     base = roll_test_parameters(parameters)
     bare = roll_test_parameters(parameters, aux=False)
-    rec = {"closed": suspension_test(base, "balanced", test),
-           "closed_bare": suspension_test(bare, "balanced", test),
+    closed = dataclasses.replace(test, hold=CLOSED_HOLD)
+    rec = {"closed": suspension_test(base, "balanced", closed),
+           "closed_bare": suspension_test(bare, "balanced", closed),
            "oe_bare": suspension_test(bare, "oe", test),
-           "tires": tire_test(base, test),
+           "tires": tire_test(base, dataclasses.replace(test, hold=TIRE_HOLD)),
            "fifth_wheel": fifth_wheel_test(parameters)}
     k_total = stiffness(rec["closed"], test.amplitude)
     k_bare = stiffness(rec["closed_bare"], test.amplitude)
@@ -386,12 +388,12 @@ def measure(parameters=Parameters(), test=RollTest()):
     a, phi = rec["tires"].holds()
     # the axle's roll against its frame per unit frame roll: -dphi/dtheta; the tires carry theta + phi
     share = small_angle_slope(a, phi, test.amplitude)
-    lash, k_fw, bracket = fifth_wheel_fit(rec["fifth_wheel"])
+    lash, k_fw = fifth_wheel_fit(rec["fifth_wheel"])
     hyst = {name: hysteresis(*r.holds()) for name, r in rec.items() if name != "fifth_wheel"}
     return Measured(
         airspring_closed=np.where(steer, 0.0, k_bare), leaf=np.where(steer, k_bare, 0.0),
         auxiliary=k_total - k_bare, airspring_oe_equalised=np.where(steer, 0.0, k_oe),
         suspension_total_closed=k_total, tire=k_total * share / (1.0 - share),
-        total_on_tires_closed=k_total * share, fifth_wheel_lash=lash, fifth_wheel_lash_bracket=bracket,
+        total_on_tires_closed=k_total * share, fifth_wheel_lash=lash,
         fifth_wheel_stiffness=k_fw, records=rec, hysteresis=hyst,
         air_mass_drift={n: r.air_mass_drift for n, r in rec.items() if n in ("closed", "closed_bare", "oe_bare")})
