@@ -37,7 +37,7 @@ TERMS = ("airspring_closed", "airspring_oe_equalised", "auxiliary", "leaf", "sus
          "suspension_total_oe", "suspension_total_balanced", "tire", "total_on_tires_closed", "total_on_tires_oe",
          "total_on_tires_balanced")
 KNM_PER_DEG = math.pi / 180.0 / 1000.0      # N m/rad -> kN m/deg
-FULL, QUICK = RT.RollTest(), RT.RollTest(ramp=0.2, hold=1.0)
+FULL, QUICK = RT.RollTest(), RT.RollTest(hold=1.0)
 AIR_SHARE_CLAIM = 70.0                      # %, Fu & Cebon (2002), second-hand
 
 
@@ -103,13 +103,19 @@ BUDGET_COLUMNS = ["item", "kind"] + [f"{t}_knm_per_deg" for t in TERMS if not t.
 
 
 def terms_rows(terms, measured, parameters):
-    """Rows of roll_budget_terms.csv: every term measured and by formula, SI and kN m/deg."""
+    """Rows of roll_budget_terms.csv: every term measured and by formula, SI and kN m/deg; the closed airsprings'
+    isothermal value (n = 1, a roll held for minutes) by formula only (the tests run adiabatic)."""
     rows = []
+    iso = {ITEMS[a]: f.airspring_closed_isothermal for a, f in RT.formulas(parameters).items()}
+    iso.update({u: sum(iso[ITEMS[a]] for a in axles) for u, axles in UNIT_AXLES.items()})
     for item, t in terms.items():
         for term, (m, f) in t.items():
             rows.append({"item": item, "term": term, "measured_nm_per_rad": m, "formula_nm_per_rad": f,
                          "measured_knm_per_deg": m * KNM_PER_DEG, "formula_knm_per_deg": f * KNM_PER_DEG,
                          "rel_diff": (m / f - 1.0) if f else None})
+            if term == "airspring_closed":
+                rows.append({"item": item, "term": "airspring_closed_isothermal", "formula_nm_per_rad": iso[item],
+                             "formula_knm_per_deg": iso[item] * KNM_PER_DEG})
     fw = parameters.fifth_wheel
     rows.append({"item": "fifth_wheel", "term": "stiffness_beyond_lash",
                  "measured_nm_per_rad": measured.fifth_wheel_stiffness, "formula_nm_per_rad": fw.roll_stiffness,
