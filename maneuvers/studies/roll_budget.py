@@ -246,7 +246,7 @@ def run(study):
                     ["test", "item", "step", "angle_deg", "hold_end", "moment_nm", "axle_roll_deg"])
     study.save_figure(figure(terms, measured), "roll_budget.png")
     study.write_json("claims.json", claims(terms))
-    worst = max(abs(r["rel_diff"]) for r in terms_rows(terms, measured, parameters) if r["rel_diff"] is not None)
+    worst = max(abs(r["rel_diff"]) for r in terms_rows(terms, measured, parameters) if r.get("rel_diff") is not None)
     study.meta.update(
         headline=(f"suspension roll stiffness per axle, closed / OE (kN m/deg): " + ", ".join(
             f"{i} {terms[i]['suspension_total_closed'][0] * KNM_PER_DEG:.1f} / "
