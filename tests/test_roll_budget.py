@@ -105,7 +105,8 @@ def test_tires_in_series(measured, formula):
     # the tire term by hand: k_t (track^2 + dual^2) for duals, k_t track^2 / 2 for singles, less F_axle z_axle
     t, kt = P.tractor_body, P.tire.vertical_stiffness
     loads = RT.static_loads(P.vehicle(), P.pneumatics()).axle
-    for a, n, s2 in (("tractor_a0", 2, t.track[0] ** 2 / 2), ("tractor_a1", 4, t.track[1] ** 2 + P.wheel.dual_spacing ** 2)):
+    duals = t.track[1] ** 2 + P.wheel.dual_spacing ** 2
+    for a, n, s2 in (("tractor_a0", 2, t.track[0] ** 2 / 2), ("tractor_a1", 4, duals)):
         z = P.tire.radius - loads[a] / (n * kt)
         assert formula[a].tire == pytest.approx(kt * s2 - loads[a] * z, rel=1e-12)
 

@@ -47,7 +47,8 @@ def term_table(measured, formula):
     out = {}
     for i, axle in enumerate(RT.AXLES):
         f = formula[axle]
-        m = {"airspring_closed": measured.airspring_closed[i], "airspring_oe_equalised": measured.airspring_oe_equalised[i],
+        m = {"airspring_closed": measured.airspring_closed[i],
+             "airspring_oe_equalised": measured.airspring_oe_equalised[i],
              "auxiliary": measured.auxiliary[i], "leaf": measured.leaf[i], "tire": measured.tire[i],
              "total_on_tires_closed": measured.total_on_tires_closed[i]}
         fm = {"airspring_closed": f.airspring_closed, "airspring_oe_equalised": f.airspring_oe_equalised,
@@ -158,7 +159,8 @@ def figure(terms, measured):
     axles = list(ITEMS.values())
     x = np.arange(len(axles))
     parts = (("leaf", "leaf springs", "#8c6d31"), ("auxiliary", "auxiliary", "#3182bd"))
-    for off, air, label in ((-0.2, "airspring_closed", "closed (= balanced)"), (0.2, "airspring_oe_equalised", "OE equalised")):
+    for off, air, label in ((-0.2, "airspring_closed", "closed (= balanced)"),
+                            (0.2, "airspring_oe_equalised", "OE equalised")):
         bottom = np.zeros(len(axles))
         for key, name, color in parts:
             v = np.array([terms[a][key][0] for a in axles]) * KNM_PER_DEG
@@ -177,26 +179,30 @@ def figure(terms, measured):
                       label="auxiliary band (parameter file)" if k == 0 else None)
     ax_b.set_xticks(x, axles)
     ax_b.set_ylabel("roll stiffness per axle, kN m/deg")
-    ax_b.set_title("suspension terms per axle (left bar closed, right OE)")
+    ax_b.set_title("terms per axle: left bar closed (= balanced), right OE", fontsize=9)
     ax_b.legend(fontsize=7)
     colors = dict(zip(axles, plt.rcParams["axes.prop_cycle"].by_key()["color"]))
-    for name, style in (("closed", "-"), ("oe_bare", "--"), ("closed_bare", ":")):
+    labels = {"closed": "closed + aux", "oe_bare": "OE, no aux", "closed_bare": "closed, no aux"}
+    for name, style in (("closed", "o-"), ("oe_bare", "s--"), ("closed_bare", "^:")):
         r = measured.records[name]
+        a, mom = r.holds()
         for j, item in enumerate(r.items):
             if item in ("tractor_a2", "trailer_a2"):
                 continue          # the same as the front axle of the tandem
-            ax_m.plot(np.degrees(r.angle), r.readings[:, j] / 1000.0, style, color=colors[ITEMS[item]], lw=1,
-                      label=f"{ITEMS[item]}, {name}")
+            c = colors[ITEMS[item]]
+            ax_m.plot(np.degrees(r.angle), r.readings[:, j] / 1000.0, "-", color=c, lw=0.5, alpha=0.3)
+            ax_m.plot(np.degrees(a), mom[:, j] / 1000.0, style, color=c, lw=1, ms=4,
+                      label=f"{ITEMS[item]}, {labels[name]}")
     ax_m.set_xlabel("axle roll against the frame, deg")
     ax_m.set_ylabel("restoring moment, kN m")
-    ax_m.set_title("suspension: moment against angle (closed with aux, OE and closed without)")
+    ax_m.set_title("suspension: hold readings (markers); faint: the ramps, dampers acting", fontsize=9)
     ax_m.legend(fontsize=6)
     r = measured.records["fifth_wheel"]
     ax_f.plot(np.degrees(r.angle), r.readings[:, 0] / 1000.0, ".-", ms=3)
     ax_f.set_xlabel("trailer roll against the tractor, deg")
     ax_f.set_ylabel("fifth-wheel moment, kN m")
     ax_f.set_title(f"fifth wheel: lash +-{math.degrees(measured.fifth_wheel_lash):.2f} deg, then "
-                   f"{measured.fifth_wheel_stiffness * KNM_PER_DEG:.0f} kN m/deg")
+                   f"{measured.fifth_wheel_stiffness * KNM_PER_DEG:.0f} kN m/deg", fontsize=9)
     fig.tight_layout()
     return fig
 
