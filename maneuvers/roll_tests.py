@@ -68,6 +68,8 @@ ADIABATIC = {"tractor_airspring.kS": 0.0, "trailer_airspring.kS": 0.0}
 LEVELS = (0.0, 0.5, 1.0, 0.5, 0.0, -0.5, -1.0, -0.5, 0.0)      # hold levels, fractions of the amplitude
 AXLES = tuple(name for name, _, _ in AXLE_BODIES)
 AIR_PARTS = {"tractor": "drive_suspension", "trailer": "trailer_suspension"}
+CLOSED_HOLD = 0.2           # s: a closed suspension has nothing to settle (its reading is the state at the angle)
+TIRE_HOLD = 0.8             # s: the axles settle on their tires (roll mode ~14 Hz, damping ratio 0.1-0.2)
 
 
 @dataclass(frozen=True)
@@ -101,7 +103,7 @@ class RollTest:
         return t, np.array(ang), np.array(rate), np.array(ends)
 
 
-def roll_test_parameters(parameters, aux=True, extra=None):
+def roll_test_parameters(parameters, aux=True):
     """The parameter set of a roll test: adiabatic airsprings, leveling valves that never open within the test's
     angles (dead band at its 50 mm maximum: the valves re-level, they are no part of a stiffness), and without
     aux the auxiliary roll stiffness of every axle set to 0."""
@@ -110,7 +112,6 @@ def roll_test_parameters(parameters, aux=True, extra=None):
     if not aux:
         over.update({"steer_suspension.aux_roll_stiffness": 0.0, "drive_suspension.aux_roll_stiffness": 0.0,
                      "trailer_suspension.aux_roll_stiffness": 0.0})
-    over.update(extra or {})
     return parameters.with_overrides(over)
 
 
@@ -133,7 +134,8 @@ class Record:
 
 
 def suspension_test(parameters, layout, test=RollTest()):
-    """Roll every axle against its held frame (see the module docstring); readings: M = -Q_roll per axle."""
+    """Roll every axle against its held frame (see the module docstring); readings per axle: M = -Q_roll, the
+    moment the rig applies to hold the axle at the angle (K phi for a linear suspension)."""
     sim = _sim(parameters, layout)
     m, d = sim.model, sim.data
     axles = sim.topology.axles
@@ -220,9 +222,8 @@ def _check(sim, what):
 
 # ---------------------------------------------------------------------------------------------- estimators
 def small_angle_slope(angles, values, amplitude):
-    """-d(value)/d(angle) at 0 from the hold readings at +-a/2 and +-a: Richardson's (4 S(a/2) - S(a))/3 of the
-    secants S(x) = (v(-x) - v(x))/(2x), each v the mean of the readings at that angle. With values = restoring
-    moments pass the moments negated (the slope is then the stiffness)."""
+    """d(value)/d(angle) at 0 from the hold readings at +-a/2 and +-a: Richardson's (4 S(a/2) - S(a))/3 of the
+    secants S(x) = (v(x) - v(-x))/(2x), each v the mean of the readings at that angle (per item)."""
     def mean_at(x):
         sel = np.isclose(angles, x, rtol=0.0, atol=1e-9 * amplitude)
         if not sel.any():
@@ -230,7 +231,7 @@ def small_angle_slope(angles, values, amplitude):
         return np.mean(values[sel], axis=0)
 
     def secant(x):
-        return (mean_at(-x) - mean_at(x)) / (2.0 * x)
+        return (mean_at(x) - mean_at(-x)) / (2.0 * x)
     return (4.0 * secant(0.5 * amplitude) - secant(amplitude)) / 3.0
 
 
@@ -246,7 +247,7 @@ def hysteresis(angles, values):
 def stiffness(record, amplitude):
     """Small-angle stiffness (N m/rad) of each item of a suspension record."""
     a, mom = record.holds()
-    return small_angle_slope(a, -mom, amplitude)
+    return small_angle_slope(a, mom, amplitude)
 
 
 def fifth_wheel_fit(record):
@@ -366,10 +367,6 @@ class Measured:
     air_mass_drift: dict           # name -> relative change of the air mass (no valve flows: ~0)
 
 
-CLOSED_HOLD = 0.2      # s: a closed suspension has nothing to settle (the reading is the state at the angle)
-TIRE_HOLD = 0.8        # s: the axles settle on their tires (roll mode ~14 Hz, damping ratio 0.1-0.2)
-
-
 def measure(parameters=Parameters(), test=RollTest()):
     """Run every roll test of the budget on `parameters` (see the module docstring); `test` sets the amplitude,
     the ramps and the OE test's hold (the closed and tire tests hold CLOSED_HOLD and TIRE_HOLD)."""
@@ -387,7 +384,7 @@ def measure(parameters=Parameters(), test=RollTest()):
     steer = np.array([a == "tractor_a0" for a in rec["closed"].items])
     a, phi = rec["tires"].holds()
     # the axle's roll against its frame per unit frame roll: -dphi/dtheta; the tires carry theta + phi
-    share = small_angle_slope(a, phi, test.amplitude)
+    share = -small_angle_slope(a, phi, test.amplitude)
     lash, k_fw = fifth_wheel_fit(rec["fifth_wheel"])
     hyst = {name: hysteresis(*r.holds()) for name, r in rec.items() if name != "fifth_wheel"}
     return Measured(
