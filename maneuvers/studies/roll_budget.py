@@ -37,7 +37,7 @@ TERMS = ("airspring_closed", "airspring_oe_equalised", "auxiliary", "leaf", "sus
          "suspension_total_oe", "suspension_total_balanced", "tire", "total_on_tires_closed", "total_on_tires_oe",
          "total_on_tires_balanced")
 KNM_PER_DEG = math.pi / 180.0 / 1000.0      # N m/rad -> kN m/deg
-FULL, QUICK = RT.RollTest(), RT.RollTest(hold=1.0)
+FULL, QUICK = RT.RollTest(), RT.RollTest(hold=0.8)
 AIR_SHARE_CLAIM = 70.0                      # %, Fu & Cebon (2002), second-hand
 
 
