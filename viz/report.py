@@ -255,8 +255,8 @@ def _study_body(name, d):
         return lines
     for csv_path in sorted(d.glob("*.csv")):
         rows = read_csv(csv_path)
-        if len(rows) > 40:          # time series: shown as figures, not tables
-            lines.append(f"`{csv_path.name}`: {len(rows)} rows (time series; see the figures).")
+        if rows and ("time_s" in rows[0] or len(rows) > 80):     # time series and records: shown as figures
+            lines.append(f"`{csv_path.name}`: {len(rows)} rows (see the figures).")
             continue
         lines += [f"`{csv_path.name}`:", "", csv_table(csv_path), ""]
     return lines
