@@ -30,15 +30,15 @@ from . import native, suspension
 
 RIG_XML = mjcf_dir() / "airspring_rig.xml"
 
-CONTEXT = np.dtype([(name, np.int64) for name in ("qpos", "qvel", "qfrc", "time", "span", *native.NETWORK_FIELDS,
-                                                    "out")])
+# the context fields every native rig's callback reads: mjData word offsets, the network's arrays, the state
+RIG_FIELDS = ("qpos", "qvel", "qfrc", "time", "span", *native.NETWORK_FIELDS, "out")
+CONTEXT = np.dtype([(name, np.int64) for name in RIG_FIELDS])
 CONTEXT_T = native.record_type(CONTEXT)
 # the rig's state (saved and restored with the run): the CLOCK record of the shared advance
 # (suspension.advance_network) first, then the spring's channels, each a 1-element array for the network kernels
 RIG_STATE = np.dtype(suspension.CLOCK.descr + [("height", np.float64, (1,)), ("rate", np.float64, (1,)),
                                                ("force", np.float64, (1,)), ("design_height", np.float64)])
 RIG_STATE_T = native.record_type(RIG_STATE)
-N_OUT = RIG_STATE.itemsize // 8
 
 
 @nb.cfunc(types.void(types.voidptr, types.voidptr), cache=True)
@@ -63,45 +63,67 @@ def rig_passive(m, d):
     qfrc[0] += state.force[0]
 
 
-class AirspringRig:
-    """The rig with its network at static equilibrium at the design height (p chosen so F = M g)."""
+class NativeRig:
+    """A MuJoCo model stepped natively with one numba cfunc as its passive callback, which finds its run through a
+    context record: RIG_FIELDS (mjData word offsets of qpos, qvel, qfrc_passive and time; the pneumatic network's
+    arrays, zero without a network; the address of the rig's state) followed by the rig's own int64 fields
+    (addresses of parameter records, sizes: `extra`, in the order of `context`, the record's dtype that the
+    callback reads). The state (`state_dtype`, beginning with the CLOCK record) is one
+    float64 buffer `out`; `save`/`restore` capture it with MuJoCo's physics state and the network's."""
 
-    def __init__(self, airspring=TRACTOR_AIRSPRING):
-        self.model = mujoco.MjModel.from_xml_path(str(RIG_XML))
-        self.data = mujoco.MjData(self.model)
-        self.mass = float(self.model.body("mass").mass[0])
-        lay = Layout("rig", airsprings=[Airspring("s", airspring)], boundaries=[Boundary("atm", Gas().p_atm)])
-        self.net = Network(lay)
-        h0 = airspring.design_height
-        p0 = self.net.gas.p_atm + self.mass * G0 / area(airspring.coeffs(), h0)
-        self.net.initialize([h0], p0)
-        self.out = np.zeros(N_OUT)          # the state's words (a copy is a checkpoint)
-        self.state = self.out.view(RIG_STATE)[0]
-        self.state["design_height"] = h0
-        layout = native.mjdata_layout(self.model, self.data)
-        self.ctx = np.zeros(1, CONTEXT)
+    def __init__(self, model, callback, state_dtype, context=CONTEXT, net=None, extra=None):
+        extra = dict(extra or {})
+        if context.names != (*RIG_FIELDS, *extra):
+            raise ValueError(f"context fields {context.names} must be {RIG_FIELDS} followed by {tuple(extra)}")
+        self.model = model
+        self.data = mujoco.MjData(model)
+        self.net = net
+        self.out = np.zeros(state_dtype.itemsize // 8)      # the state's words (a copy is a checkpoint)
+        self.state = self.out.view(state_dtype)[0]
+        layout = native.mjdata_layout(model, self.data)
+        self.ctx = np.zeros(1, context)
         for k, f in (("qpos", "qpos"), ("qvel", "qvel"), ("qfrc", "qfrc_passive"), ("time", "time")):
             self.ctx[k] = layout[f]
         self.ctx["span"] = max(layout.values()) + 1
-        native.set_network(self.ctx, self.net)
+        if net is not None:
+            native.set_network(self.ctx, net)
         self.ctx["out"] = self.out.ctypes.data
-        native.register(self, self.data, self.ctx, rig_passive)
+        for k, v in extra.items():
+            self.ctx[k] = v
+        native.register(self, self.data, self.ctx, callback)
 
     def close(self):
         native.unregister(self.data)
 
     @property
     def status(self):
+        """The network's solver status (0: OK; a failed advance stops the network and the rig's forces)."""
         return int(self.state["status"])
 
     def save(self):
         spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
         s = np.empty(mujoco.mj_stateSize(self.model, spec))
         mujoco.mj_getState(self.model, self.data, s, spec)
-        return s, self.net.save_state(), self.out.copy()
+        return s, None if self.net is None else self.net.save_state(), self.out.copy()
 
     def restore(self, saved):
         s, st, out = saved
         mujoco.mj_setState(self.model, self.data, s, mujoco.mjtState.mjSTATE_FULLPHYSICS)
-        self.net.restore_state(st)
+        if self.net is not None:
+            self.net.restore_state(st)
         self.out[:] = out
+
+
+class AirspringRig(NativeRig):
+    """The rig with its network at static equilibrium at the design height (p chosen so F = M g)."""
+
+    def __init__(self, airspring=TRACTOR_AIRSPRING):
+        model = mujoco.MjModel.from_xml_path(str(RIG_XML))
+        self.mass = float(model.body("mass").mass[0])
+        lay = Layout("rig", airsprings=[Airspring("s", airspring)], boundaries=[Boundary("atm", Gas().p_atm)])
+        net = Network(lay)
+        h0 = airspring.design_height
+        p0 = net.gas.p_atm + self.mass * G0 / area(airspring.coeffs(), h0)
+        net.initialize([h0], p0)
+        super().__init__(model, rig_passive, RIG_STATE, net=net)
+        self.state["design_height"] = h0
