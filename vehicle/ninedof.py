@@ -1,0 +1,408 @@
+"""The seed's 9-DOF truck (chapter 5): a MuJoCo rig with the drive tandem on linear springs or on the pneumatic
+airsprings (OE or balanced plumbing), and eq. 49-57 as an ODE reference.
+
+Degrees of freedom (ISO 8855: x forward, y left, z up): sprung bounce z (m, + up), pitch theta (rad, + nose down,
+about +y) and roll phi (rad, + left side up, about +x), all from static equilibrium; the unsprung masses' bounce
+z_u (m, + up) at the six corners (front, middle, rear axle x left, right), each on its own tire spring k_u (no tire
+damping). A corner at (x, y) from the CG (front x = a, middle -b1, rear -b2; y = +-c/2 front, +-d/2 rear) has the
+suspension deflection (m, + = compression) and rate
+
+    delta = z_u - z + x sin(theta) - y sin(phi),   delta' = z_u' - z' + x cos(theta) theta' - y cos(phi) phi'
+
+-- the vertical travel of a point at the height of the axis it turns about, which is eq. 49-57's
+z_u - z + a theta -+ (c/2) phi to small-angle accuracy. Its spring force F (N, + pushing body and axle apart: linear
+F = F_0 + k delta, or the airspring's force from the network with height h = h_design - delta and rate -delta',
+motion ratio 1 as in the equations) and damper force c delta' act on the generalised coordinates by virtual work:
+Q_z += F, Q_theta -= F x cos(theta), Q_phi += F y cos(phi), Q_zu -= F; the tire adds Q_zu += F_t0 - k_u z_u.
+Each leveling valve senses the mean deflection of the two airsprings on its side (tractor layouts of
+pneumatics/layout.py: the middle axle is the tandem's axle 1, the rear its axle 2).
+
+What MuJoCo contributes: the body's inertia (pitch and roll hinges r_pitch and r_roll below the CG, so the body's
+central inertia is set to I - m r^2 and the hinge inertias are Table B-1's I_pitch, I_roll, the coefficients of
+eq. 50-51), gravity, whose torque m g r sin(angle) about the hinges is the equations' m g theta r_theta and
+m g phi r_phi (they arise from the joint geometry, not applied), and the lateral force m a_y at the CG
+(xfrc_applied, + toward +y: the d'Alembert force of a right turn points left), whose moment about the roll hinge is
+eq. 51's -m a_y r_phi. Static equilibrium is qpos = 0: the preloads F_0 are the hand statics below.
+
+Statics (static_loads): the body's weight W = m g at the CG is carried by the front axle and the two tandem axles;
+the tandem axles carry equal loads (both layouts join the front and rear airsprings of a side, so equal heights
+mean equal pressures and forces; eq. 49-57 give all four one F_0): F_front a = F_tandem (b1 + b2) with
+F_front + 2 F_tandem = W, i.e. F_tandem = W a / (2a + b1 + b2) per axle; each corner spring carries half its
+axle's share and each tire that plus its unsprung weight. Linear springs have the free length that makes this the
+equilibrium; the airsprings sit at their design height at the pressure p = p_atm + F / A_e(h_design).
+
+Validity: small pitch and roll angles (the corners' deflections are exact for a single rotation about its axis;
+the chain of the two hinges and the axes' lateral/longitudinal travel are second order), as eq. 49-57.
+Source: seed §5.1, eq. 49-57, Table B-1 (parameters/ninedof.toml), Table B-2 (the pneumatic parts' files).
+"""
+from dataclasses import dataclass
+
+import mujoco
+import numba as nb
+import numpy as np
+from numba import types
+
+from semiroll.parameters import sourced
+from semiroll.pneumatics.airspring import area
+from semiroll.pneumatics.layout import LAYOUT_KINDS, PneumaticParts, spring_name, unit_layout
+from semiroll.pneumatics.network import Network
+from semiroll.pneumatics.units import G0
+from semiroll.pneumatics.validate import require_choice
+from semiroll.resources import mjcf_dir
+
+from . import native, suspension
+from .rig import RIG_FIELDS, NativeRig
+
+MJCF = mjcf_dir() / "ninedof.xml"
+TIMESTEP = 1e-3              # s, as the vehicle (docs/vehicle.md)
+CORNERS = ("front_left", "front_right", "middle_left", "middle_right", "rear_left", "rear_right")
+REAR_KINDS = ("linear", *LAYOUT_KINDS)
+# looks only (no physics depends on them): axle centres' height, wheel and body sizes
+AXLE_Z, WHEEL_RADIUS, WHEEL_HALF_WIDTH, BODY_HALF_HEIGHT = 0.5, 0.5, 0.15, 0.3
+
+
+@dataclass(frozen=True)
+@sourced("ninedof")
+class NineDof:
+    """Table B-1's truck in SI (parameters/ninedof.toml); per suspension = per corner."""
+    m: float            # kg, sprung mass
+    I_roll: float       # kg m^2, about the roll axis
+    I_pitch: float      # kg m^2, about the pitch axis
+    k_sf: float         # N/m, front spring
+    c_sf: float         # N s/m, front damper
+    k_sr: float         # N/m, rear linear spring (validation)
+    c_sr: float         # N s/m, rear damper
+    m_uf: float         # kg, front unsprung mass per corner
+    m_ur: float         # kg, rear unsprung mass per corner
+    k_uf: float         # N/m, front tire
+    k_ur: float         # N/m, rear tire
+    a: float            # m, CG to front axle
+    b1: float           # m, CG to middle axle
+    b2: float           # m, CG to rear axle
+    c: float            # m, front track
+    d: float            # m, rear track
+    r_roll: float       # m, CG above the roll axis
+    r_pitch: float      # m, CG above the pitch axis
+
+    def __post_init__(self):
+        for inertia, r in (("I_roll", "r_roll"), ("I_pitch", "r_pitch")):
+            i, rr = getattr(self, inertia), getattr(self, r)
+            if not i > self.m * rr ** 2:
+                raise ValueError(f"ninedof.{inertia} = {i:g} kg m^2 is out of range: the inertia about the axis must "
+                                 f"exceed m {r}^2 = {self.m * rr ** 2:g} kg m^2 (the body's own inertia is the rest)")
+        if not self.b1 < self.b2:
+            raise ValueError(f"ninedof.b1 = {self.b1:g} m must be below ninedof.b2 = {self.b2:g} m (middle axle "
+                             f"ahead of the rear axle)")
+
+    def corner(self, name):
+        """(x, y) of a corner from the CG, m."""
+        axle, side = name.split("_")
+        x = {"front": self.a, "middle": -self.b1, "rear": -self.b2}[axle]
+        half = 0.5 * (self.c if axle == "front" else self.d)
+        return x, half if side == "left" else -half
+
+    def rates(self, name):
+        """(spring rate, damping, unsprung mass, tire rate) of a corner (the rear spring: the linear k_sr)."""
+        if name.startswith("front"):
+            return self.k_sf, self.c_sf, self.m_uf, self.k_uf
+        return self.k_sr, self.c_sr, self.m_ur, self.k_ur
+
+
+@dataclass(frozen=True)
+class StaticLoads:
+    front_axle: float       # N, suspension load of the front axle
+    tandem_axle: float      # N, suspension load of each tandem axle
+    spring: dict            # N per corner spring
+    tire: dict              # N per corner tire (spring + unsprung weight)
+
+
+def static_loads(p: NineDof = NineDof()):
+    """The hand statics of the module docstring."""
+    W = p.m * G0
+    tandem = W * p.a / (2.0 * p.a + p.b1 + p.b2)
+    front = W - 2.0 * tandem
+    spring = {n: 0.5 * (front if n.startswith("front") else tandem) for n in CORNERS}
+    tire = {n: spring[n] + p.rates(n)[2] * G0 for n in CORNERS}
+    return StaticLoads(front, tandem, spring, tire)
+
+
+def build_spec(p: NineDof = NineDof()):
+    """MjSpec of the rig at static equilibrium (qpos = 0), every number from `p`."""
+    spec = mujoco.MjSpec.from_file(str(MJCF))
+    spec.option.timestep = TIMESTEP
+    spec.option.gravity = [0.0, 0.0, -G0]         # the statics' g
+    body = spec.body("sprung")
+    body.pos = [0.0, 0.0, AXLE_Z + p.r_roll]
+    i_roll, i_pitch = p.I_roll - p.m * p.r_roll ** 2, p.I_pitch - p.m * p.r_pitch ** 2
+    body.mass, body.ipos, body.inertia, body.explicitinertial = p.m, [0, 0, 0], [i_roll, i_pitch, i_pitch], True
+    spec.joint("pitch").pos = [0.0, 0.0, -p.r_pitch]
+    spec.joint("roll").pos = [0.0, 0.0, -p.r_roll]
+    half_width = 0.5 * max(p.c, p.d)
+    body.add_geom(name="frame", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[0.5 * (p.a - p.b2), 0, 0],
+                  size=[0.5 * (p.a + p.b2), 0.8 * half_width, BODY_HALF_HEIGHT], rgba=[0.7, 0.1, 0.1, 0.5])
+    for name in CORNERS:
+        x, y = p.corner(name)
+        u = spec.body(name)
+        u.pos = [x, y, AXLE_Z]
+        m_u = p.rates(name)[2]
+        u.mass, u.ipos, u.inertia, u.explicitinertial = m_u, [0, 0, 0], [0.01 * m_u] * 3, True
+        u.add_geom(name=f"{name}_tire", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[WHEEL_RADIUS, WHEEL_HALF_WIDTH, 0],
+                   quat=[np.cos(np.pi / 4), np.sin(np.pi / 4), 0, 0], rgba=[0.1, 0.1, 0.1, 1])
+    return spec
+
+
+# one record per corner (the callback's parameters)
+CORNER = np.dtype([
+    ("unsprung", np.int64),         # qpos = dof index of the unsprung slide
+    ("airspring", np.int64),        # network airspring index, -1: linear spring
+    ("x", np.float64), ("y", np.float64),                     # m, from the CG
+    ("spring_rate", np.float64), ("spring_preload", np.float64),   # N/m, N (linear springs)
+    ("damping", np.float64),        # N s/m
+    ("tire_rate", np.float64), ("tire_preload", np.float64),       # N/m, N
+    ("design_height", np.float64),  # m, airspring height at delta = 0
+])
+VALVE = np.dtype([("corner_a", np.int64), ("corner_b", np.int64)])   # the two corners a valve senses
+N_CORNERS, MAX_SPRINGS, MAX_VALVES = len(CORNERS), 4, 2
+# the rig's state: CLOCK first (suspension.advance_network), then the callback's channels at the time it ran
+STATE = np.dtype(suspension.CLOCK.descr + [
+    ("deflection", np.float64, (N_CORNERS,)), ("deflection_rate", np.float64, (N_CORNERS,)),
+    ("spring_force", np.float64, (N_CORNERS,)), ("tire_force", np.float64, (N_CORNERS,)),
+    ("heights", np.float64, (MAX_SPRINGS,)), ("rates", np.float64, (MAX_SPRINGS,)),
+    ("forces", np.float64, (MAX_SPRINGS,)), ("valve_deflection", np.float64, (MAX_VALVES,))])
+EXTRA = ("nq", "bounce", "pitch", "roll", "corners", "valves", "n_springs", "n_valves")
+CONTEXT = np.dtype([(name, np.int64) for name in (*RIG_FIELDS, *EXTRA)])
+CORNER_T, VALVE_T, STATE_T, CONTEXT_T = (native.record_type(x) for x in (CORNER, VALVE, STATE, CONTEXT))
+
+
+@nb.njit(inline="always")
+def corner_kinematics(corners, qpos, qvel, iz, ith, iph, deflection, rate):
+    """delta = z_u - z + x sin(theta) - y sin(phi) (m) and its rate (m/s) of every corner."""
+    th, ph = qpos[ith], qpos[iph]
+    for i in range(corners.shape[0]):
+        c = corners[i]
+        deflection[i] = qpos[c.unsprung] - qpos[iz] + c.x * np.sin(th) - c.y * np.sin(ph)
+        rate[i] = qvel[c.unsprung] - qvel[iz] + c.x * np.cos(th) * qvel[ith] - c.y * np.cos(ph) * qvel[iph]
+
+
+@nb.njit(inline="always")
+def airspring_inputs(corners, valves, deflection, rate, heights, rates, valve_deflection):
+    """Airspring heights h_design - delta (m) and rates -delta' (m/s) at the network's indices; each valve's sensed
+    deflection, the mean delta of its two corners (m, + = compression)."""
+    for i in range(corners.shape[0]):
+        c = corners[i]
+        if c.airspring >= 0:
+            heights[c.airspring] = c.design_height - deflection[i]
+            rates[c.airspring] = -rate[i]
+    for j in range(valves.shape[0]):
+        valve_deflection[j] = 0.5 * (deflection[valves[j].corner_a] + deflection[valves[j].corner_b])
+
+
+@nb.njit(inline="always")
+def corner_forces(corners, qpos, qvel, iz, ith, iph, deflection, rate, air_forces, spring_force, tire_force, qfrc):
+    """Spring (linear F_0 + k delta or the airspring's network force), damper c delta' and tire F_t0 - k_u z_u of
+    every corner on the generalised coordinates by virtual work (module docstring)."""
+    cth, cph = np.cos(qpos[ith]), np.cos(qpos[iph])
+    for i in range(corners.shape[0]):
+        c = corners[i]
+        fs = air_forces[c.airspring] if c.airspring >= 0 else c.spring_preload + c.spring_rate * deflection[i]
+        ft = c.tire_preload - c.tire_rate * qpos[c.unsprung]
+        spring_force[i] = fs
+        tire_force[i] = ft
+        f = fs + c.damping * rate[i]
+        qfrc[iz] += f
+        qfrc[ith] -= f * c.x * cth
+        qfrc[iph] += f * c.y * cph
+        qfrc[c.unsprung] += ft - f
+
+
+@nb.cfunc(types.void(types.voidptr, types.voidptr), cache=True)
+def ninedof_passive(m, d):
+    da = native.voidptr_address(d)
+    ca = native.lookup(da)
+    if ca == 0:
+        return
+    ctx = native.as_records(ca, 1, CONTEXT_T)[0]
+    words = native.as_array(da, ctx.span, np.int64)
+    t = native.sim_time(da, ctx.time)
+    qpos = native.as_array(words[ctx.qpos], ctx.nq, np.float64)
+    qvel = native.as_array(words[ctx.qvel], ctx.nq, np.float64)
+    qfrc = native.as_array(words[ctx.qfrc], ctx.nq, np.float64)
+    corners = native.as_records(ctx.corners, N_CORNERS, CORNER_T)
+    state = native.as_records(ctx.out, 1, STATE_T)[0]
+    corner_kinematics(corners, qpos, qvel, ctx.bounce, ctx.pitch, ctx.roll, state.deflection, state.deflection_rate)
+    ns, nv = ctx.n_springs, ctx.n_valves
+    if ns > 0:
+        clock = native.as_records(ctx.out, 1, suspension.CLOCK_T)[0]      # STATE begins with the CLOCK fields
+        net_int, net_float, net_state, net_work = native.network_arrays(ctx)
+        valves = native.as_records(ctx.valves, nv, VALVE_T)
+        airspring_inputs(corners, valves, state.deflection, state.deflection_rate, state.heights, state.rates,
+                         state.valve_deflection)
+        suspension.advance_network(net_int, net_float, net_state, net_work, clock, t, state.heights[:ns],
+                                   state.rates[:ns], state.valve_deflection[:nv], state.forces[:ns])
+    corner_forces(corners, qpos, qvel, ctx.bounce, ctx.pitch, ctx.roll, state.deflection, state.deflection_rate,
+                  state.forces, state.spring_force, state.tire_force, qfrc)
+
+
+def _drive_spring(corner):
+    """The tractor network's airspring name of a tandem corner (middle = axle 1, rear = axle 2)."""
+    axle, side = corner.split("_")
+    return spring_name("tractor", 1 if axle == "middle" else 2, side)
+
+
+class NineDofRig(NativeRig):
+    """The 9-DOF truck at static equilibrium; rear = "linear" (k_sr, the validation) or a drive-tandem plumbing
+    layout ("oe", "balanced") of pneumatics/layout.py with the parts `parts`."""
+
+    def __init__(self, params: NineDof = NineDof(), rear="linear", parts: PneumaticParts = PneumaticParts()):
+        require_choice("ninedof rear suspension", rear, REAR_KINDS)
+        self.params, self.rear = params, rear
+        self.loads = static_loads(params)
+        model = build_spec(params).compile()
+        for j in range(model.njnt):
+            if model.jnt_qposadr[j] != model.jnt_dofadr[j]:
+                raise RuntimeError("ninedof.xml: every joint must be a slide or hinge (qpos index = dof index)")
+        net, airspring = None, parts.tractor_airspring
+        self.corners = np.zeros(N_CORNERS, CORNER)
+        for i, name in enumerate(CORNERS):
+            x, y = params.corner(name)
+            k, c, _, k_u = params.rates(name)
+            air = rear != "linear" and not name.startswith("front")
+            self.corners[i] = (model.joint(f"{name}_bounce").qposadr[0], -1, x, y, k, self.loads.spring[name], c, k_u,
+                               self.loads.tire[name], airspring.design_height if air else 0.0)
+        self.valves = np.zeros(MAX_VALVES, VALVE)
+        n_valves = 0
+        if rear != "linear":
+            lay = unit_layout("tractor", rear, parts)
+            net = Network(lay, parts.gas)
+            for i, name in enumerate(CORNERS):
+                if not name.startswith("front"):
+                    self.corners[i]["airspring"] = net.spring_index(_drive_spring(name))
+            for j, v in enumerate(lay.valves):
+                if net.valve_names[j] != v.name:
+                    raise RuntimeError(f"network valve {j} is {net.valve_names[j]}, the layout's is {v.name}")
+                ends = [next(i for i, n in enumerate(CORNERS) if not n.startswith("front") and _drive_spring(n) == s)
+                        for s in v.senses]
+                self.valves[j] = tuple(ends)
+            n_valves = len(lay.valves)
+            h0 = airspring.design_height
+            p0 = parts.gas.p_atm + self.loads.tandem_axle / 2.0 / area(airspring.coeffs(), h0)
+            net.initialize([h0] * len(net.spring_names), p0, np.zeros(n_valves))
+        extra = {"nq": model.nq, "bounce": model.joint("bounce").qposadr[0], "pitch": model.joint("pitch").qposadr[0],
+                 "roll": model.joint("roll").qposadr[0], "corners": self.corners.ctypes.data,
+                 "valves": self.valves.ctypes.data, "n_springs": 0 if net is None else len(net.spring_names),
+                 "n_valves": n_valves}
+        super().__init__(model, ninedof_passive, STATE, CONTEXT, net, extra)
+        self.body = model.body("sprung").id
+        self.dof = {n: extra[n] for n in ("bounce", "pitch", "roll")}
+
+    def set_lateral(self, a_y):
+        """The lateral force m a_y (N, + toward the left, a_y in m/s^2) at the sprung CG."""
+        self.data.xfrc_applied[self.body, 1] = self.params.m * a_y
+
+
+def simulate(rig: NineDofRig, lateral, t_end, every=1):
+    """Step `rig` from its current state over [0, t_end] at its time step with the lateral acceleration a_y =
+    lateral(t) (m/s^2, + left) held over each step. Returns {channel: array} at every `every`-th step's start time
+    t_k: the
+    coordinates (bounce_m, pitch_rad, roll_rad, unsprung_m per corner), the callback's channels at t_k (deflection_m,
+    spring_force_n, tire_force_n per corner) and, with airsprings, the network's pressures (Pa abs), forces, valve
+    flows (kg/s, + into the airsprings) and cumulative valve supplied/exhausted masses (kg), by network index.
+    Raises RuntimeError if the pneumatic network fails."""
+    m, d = rig.model, rig.data
+    n = int(round(t_end / m.opt.timestep / every))
+    net = rig.net
+    q = np.empty((n + 1, m.nq))
+    keys = ("deflection", "spring_force", "tire_force")
+    ch = {k: np.empty((n + 1, N_CORNERS)) for k in keys}
+    air = {} if net is None else {k: np.empty((n + 1, len(names))) for k, names in (
+        ("pressure", net.spring_names), ("force", net.spring_names), ("valve_flow", net.valve_names),
+        ("valve_supplied", net.valve_names), ("valve_exhausted", net.valve_names))}
+    t = np.empty(n + 1)
+    for k in range(n + 1):
+        t[k] = d.time
+        q[k] = d.qpos
+        rig.set_lateral(lateral(d.time))
+        mujoco.mj_step(m, d)
+        for _ in range(every - 1 if k < n else 0):
+            rig.set_lateral(lateral(d.time))
+            mujoco.mj_step(m, d)
+        for key in keys:
+            ch[key][k] = rig.state[key]
+        if net is not None:
+            air["pressure"][k] = net.spring_pressures
+            air["force"][k] = net.forces
+            air["valve_flow"][k] = net.valve_flows
+            air["valve_supplied"][k] = net.valve_supplied
+            air["valve_exhausted"][k] = net.valve_exhausted
+    if rig.status != 0:
+        raise RuntimeError(f"ninedof rig: the pneumatic network failed (status {rig.status}) before t = {t_end:g} s")
+    out = {"time_s": t, "bounce_m": q[:, rig.dof["bounce"]], "pitch_rad": q[:, rig.dof["pitch"]],
+           "roll_rad": q[:, rig.dof["roll"]],
+           "unsprung_m": q[:, [rig.corners[i]["unsprung"] for i in range(N_CORNERS)]],
+           "deflection_m": ch["deflection"], "spring_force_n": ch["spring_force"], "tire_force_n": ch["tire_force"]}
+    out.update({f"air_{k}": v for k, v in air.items()})
+    return out
+
+
+def equations_49_57(p: NineDof, lateral):
+    """dy/dt(t, y) of eq. 49-57 with linear springs (F_s - F_0 = k_sr delta at the tandem), y = (z, theta, phi,
+    z_u per corner in CORNERS order, then their rates), from static equilibrium; a_y = lateral(t) (m/s^2)."""
+    a, b1, b2, hc, hd = p.a, p.b1, p.b2, 0.5 * p.c, 0.5 * p.d
+    m_u = np.array([p.rates(n)[2] for n in CORNERS])
+    k_u = np.array([p.rates(n)[3] for n in CORNERS])
+
+    def rhs(t, y):
+        z, th, ph = y[0:3]
+        fl, fr, ml, mr, rl, rr = y[3:9]
+        zd, thd, phd = y[9:12]
+        dfl, dfr, dml, dmr, drl, drr = y[12:18]
+        # suspension forces as eq. 49-57 write them: spring + damper at each corner
+        Ffl = p.k_sf * (fl - z + a * th - hc * ph) + p.c_sf * (dfl - zd + a * thd - hc * phd)
+        Ffr = p.k_sf * (fr - z + a * th + hc * ph) + p.c_sf * (dfr - zd + a * thd + hc * phd)
+        Fml = p.k_sr * (ml - z - b1 * th - hd * ph) + p.c_sr * (dml - zd - b1 * thd - hd * phd)
+        Fmr = p.k_sr * (mr - z - b1 * th + hd * ph) + p.c_sr * (dmr - zd - b1 * thd + hd * phd)
+        Frl = p.k_sr * (rl - z - b2 * th - hd * ph) + p.c_sr * (drl - zd - b2 * thd - hd * phd)
+        Frr = p.k_sr * (rr - z - b2 * th + hd * ph) + p.c_sr * (drr - zd - b2 * thd + hd * phd)
+        a_y = lateral(t)
+        zdd = (Ffl + Ffr + Fml + Fmr + Frl + Frr) / p.m                                           # eq. 49
+        thdd = (b1 * (Fml + Fmr) + b2 * (Frl + Frr) - a * (Ffl + Ffr) + p.m * G0 * th * p.r_pitch) / p.I_pitch  # 50
+        phdd = (hd * (Fml + Frl) - hd * (Fmr + Frr) + hc * Ffl - hc * Ffr - p.m * a_y * p.r_roll
+                + p.m * G0 * ph * p.r_roll) / p.I_roll                                           # eq. 51
+        zudd = (-k_u * y[3:9] - np.array([Ffl, Ffr, Fml, Fmr, Frl, Frr])) / m_u                  # eq. 52-57
+        return np.concatenate((y[9:18], [zdd, thdd, phdd], zudd))
+    return rhs
+
+
+def linear_reference(p: NineDof, lateral, t_eval, rtol=1e-10, atol=1e-10):
+    """Eq. 49-57 integrated with scipy's Radau from static equilibrium at t_eval (s). The equations are linear:
+    they are evaluated once per unit state and for a unit a_y to form y' = A y + B a_y(t) exactly (A is also the
+    Jacobian), which is what the solver integrates. atol 1e-10 (m, rad, m/s, rad/s) is below 1e-6 of every
+    state's amplitude in the validation run. Returns the simulate() channels of the linear model:
+    coordinates, corner deflections, spring forces F_0 + k delta, tire forces F_t0 - k_u z_u."""
+    from scipy.integrate import solve_ivp
+    A = np.column_stack([equations_49_57(p, lambda t: 0.0)(0.0, e) for e in np.eye(18)])
+    B = equations_49_57(p, lambda t: 1.0)(0.0, np.zeros(18))
+    sol = solve_ivp(lambda t, y: A @ y + B * lateral(t), (t_eval[0], t_eval[-1]), np.zeros(18), method="Radau",
+                    t_eval=t_eval, rtol=rtol, atol=atol, jac=lambda t, y: A)
+    if not sol.success:
+        raise RuntimeError(f"ninedof reference: solve_ivp failed: {sol.message}")
+    y = sol.y.T
+    loads = static_loads(p)
+    geo = np.array([p.corner(n) for n in CORNERS])
+    k = np.array([p.rates(n)[0] for n in CORNERS])
+    k_u = np.array([p.rates(n)[3] for n in CORNERS])
+    defl = y[:, 3:9] - y[:, [0]] + geo[:, 0] * y[:, [1]] - geo[:, 1] * y[:, [2]]
+    return {"time_s": sol.t, "bounce_m": y[:, 0], "pitch_rad": y[:, 1], "roll_rad": y[:, 2], "unsprung_m": y[:, 3:9],
+            "deflection_m": defl, "spring_force_n": np.array([loads.spring[n] for n in CORNERS]) + k * defl,
+            "tire_force_n": np.array([loads.tire[n] for n in CORNERS]) - k_u * y[:, 3:9]}
+
+
+def steady_roll(p: NineDof, a_y):
+    """Closed form of the linear model's steady roll (rad) under a constant a_y (m/s^2): each corner's spring and
+    tire act in series, k_e = k k_u / (k + k_u), so K_phi = sum k_e y^2 and (K_phi - m g r_roll) phi = -m a_y r_roll;
+    bounce and pitch stay zero (left-right symmetry)."""
+    K = 0.0
+    for n in CORNERS:
+        k, _, _, k_u = p.rates(n)
+        K += k * k_u / (k + k_u) * p.corner(n)[1] ** 2
+    return -p.m * a_y * p.r_roll / (K - p.m * G0 * p.r_roll)
