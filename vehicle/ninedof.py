@@ -305,8 +305,8 @@ def simulate(rig: NineDofRig, lateral, t_end, every=1):
     lateral(t) (m/s^2, + left) held over each step. Returns {channel: array} at every `every`-th step's start time
     t_k: the
     coordinates (bounce_m, pitch_rad, roll_rad, unsprung_m per corner), the callback's channels at t_k (deflection_m,
-    spring_force_n, tire_force_n per corner) and, with airsprings, the network's pressures (Pa abs), forces, valve
-    flows (kg/s, + into the airsprings) and cumulative valve supplied/exhausted masses (kg), by network index.
+    spring_force_n, tire_force_n per corner; an airspring's is its network force) and, with airsprings, the
+    network's pressures (Pa abs), valve flows (kg/s, + into the airsprings) and cumulative valve supplied/exhausted masses (kg), by network index.
     Raises RuntimeError if the pneumatic network fails."""
     m, d = rig.model, rig.data
     n = int(round(t_end / m.opt.timestep / every))
@@ -315,25 +315,24 @@ def simulate(rig: NineDofRig, lateral, t_end, every=1):
     keys = ("deflection", "spring_force", "tire_force")
     ch = {k: np.empty((n + 1, N_CORNERS)) for k in keys}
     air = {} if net is None else {k: np.empty((n + 1, len(names))) for k, names in (
-        ("pressure", net.spring_names), ("force", net.spring_names), ("valve_flow", net.valve_names),
+        ("pressure", net.spring_names), ("valve_flow", net.valve_names),
         ("valve_supplied", net.valve_names), ("valve_exhausted", net.valve_names))}
     t = np.empty(n + 1)
     for k in range(n + 1):
         t[k] = d.time
         q[k] = d.qpos
         rig.set_lateral(lateral(d.time))
-        mujoco.mj_step(m, d)
-        for _ in range(every - 1 if k < n else 0):
-            rig.set_lateral(lateral(d.time))
-            mujoco.mj_step(m, d)
+        mujoco.mj_step(m, d)            # its callback ran at t_k: the state's channels and the network are at t_k
         for key in keys:
             ch[key][k] = rig.state[key]
         if net is not None:
             air["pressure"][k] = net.spring_pressures
-            air["force"][k] = net.forces
             air["valve_flow"][k] = net.valve_flows
             air["valve_supplied"][k] = net.valve_supplied
             air["valve_exhausted"][k] = net.valve_exhausted
+        for _ in range(every - 1 if k < n else 0):
+            rig.set_lateral(lateral(d.time))
+            mujoco.mj_step(m, d)
     if rig.status != 0:
         raise RuntimeError(f"ninedof rig: the pneumatic network failed (status {rig.status}) before t = {t_end:g} s")
     out = {"time_s": t, "bounce_m": q[:, rig.dof["bounce"]], "pitch_rad": q[:, rig.dof["pitch"]],
