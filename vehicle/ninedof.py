@@ -303,11 +303,10 @@ class NineDofRig(NativeRig):
 def simulate(rig: NineDofRig, lateral, t_end, every=1):
     """Step `rig` from its current state over [0, t_end] at its time step with the lateral acceleration a_y =
     lateral(t) (m/s^2, + left) held over each step. Returns {channel: array} at every `every`-th step's start time
-    t_k: the
-    coordinates (bounce_m, pitch_rad, roll_rad, unsprung_m per corner), the callback's channels at t_k (deflection_m,
-    spring_force_n, tire_force_n per corner; an airspring's is its network force) and, with airsprings, the
-    network's pressures (Pa abs), valve flows (kg/s, + into the airsprings) and cumulative valve supplied/exhausted masses (kg), by network index.
-    Raises RuntimeError if the pneumatic network fails."""
+    t_k: the coordinates (bounce_m, pitch_rad, roll_rad, unsprung_m per corner), the callback's channels at t_k
+    (deflection_m, spring_force_n, tire_force_n per corner; an airspring's force is its network force) and, with
+    airsprings, the network's pressures (Pa abs), valve flows (kg/s, + into the airsprings) and cumulative valve
+    supplied/exhausted masses (kg), by network index. Raises RuntimeError if the pneumatic network fails."""
     m, d = rig.model, rig.data
     n = int(round(t_end / m.opt.timestep / every))
     net = rig.net

@@ -24,6 +24,7 @@ from semiroll.pneumatics.leveling_valve import BALANCED_VALVE, OE_VALVE, ValveSh
 
 from .driver import DriverParams
 from .fifth_wheel import FifthWheel
+from .ninedof import NineDof
 from .powertrain import PowertrainParams
 from .tire import TireParams
 
@@ -217,6 +218,7 @@ class Parameters:
     trailer_airspring: AirspringType = TRAILER_AIRSPRING
     oe_leveling_valve: ValveShape = OE_VALVE
     balanced_leveling_valve: ValveShape = BALANCED_VALVE
+    ninedof: NineDof = field(default_factory=NineDof)       # the chapter-5 rig's truck (vehicle/ninedof.py)
 
     def __post_init__(self):
         self.vehicle()          # the composition's own cross-checks

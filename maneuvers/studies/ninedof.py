@@ -10,12 +10,15 @@
    to 15 s. Pressures, airspring forces, deflections, leveling-valve flows, roll and pitch.
 
 Files: params.json (the rig's 18 parameters, SI), ninedof_validation.csv (1 ms), ninedof_cornering.csv and
-ninedof_sturn.csv (10 ms, both layouts), claims.json, and the figures. The rig takes its parameters from
-parameters/ninedof.toml and the pneumatic parts' files; the vehicle --set fields do not apply to it.
+ninedof_sturn.csv (10 ms, both layouts), claims.json, and the figures. The rig takes its parameters from the
+parameter set's ninedof part (parameters/ninedof.toml) and its pneumatic parts, with the user's --set applied
+(e.g. --set ninedof.r_roll=0.8 or --set pipes.oe_bore=0.008).
 """
 import dataclasses
 
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
 from semiroll.pneumatics.units import G0
 from semiroll.vehicle import ninedof as nd
@@ -78,11 +81,11 @@ def run_validation(study, params):
     return mj, ode, validation_errors(mj, ode, rig.loads)
 
 
-def run_layouts(params, lateral, duration):
+def run_layouts(params, parts, lateral, duration):
     """{layout: simulate() channels} of the pneumatic rig, OE and balanced."""
     out = {}
     for kind in LAYOUTS:
-        rig = nd.NineDofRig(params, kind)
+        rig = nd.NineDofRig(params, kind, parts)
         res = nd.simulate(rig, lateral, duration, every=RECORD_EVERY)
         res["lateral_m_per_s2"] = np.array([lateral(t) for t in res["time_s"]])
         res["spring_names"], res["valve_names"] = rig.net.spring_names, rig.net.valve_names
@@ -232,28 +235,112 @@ def claims(errors, corner, sturn, t_on, t_off):
     return out
 
 
+# ---------------------------------------------------------------------------------------------------- figures
+STYLE = {"oe": dict(color="tab:red"), "balanced": dict(color="tab:blue")}
+AXLE_LINE = {"middle": "-", "rear": "--"}
+MANEUVERS = (("cornering", 0), ("S-turn", 1))
+EVERY = 5        # the validation figure draws every 5th 1-ms sample
+
+
+def _figure(rows, cols, size=(11, 7)):
+    fig = Figure(figsize=size)
+    fig.subplots_adjust(hspace=0.45, wspace=0.25)
+    FigureCanvasAgg(fig)
+    return fig, fig.subplots(rows, cols, squeeze=False)
+
+
+def _style(ax, ylabel, title):
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper right")      # "best" scans every vertex: slow
+
+
+def validation_figure(study, mj, ode, loads):
+    """Figure 5-2: roll, 1st-axle tire compression, 2nd-axle spring force and 3rd-axle deflection (left side, from
+    static equilibrium), MuJoCo rig and eq. 49-57."""
+    f0 = loads.spring["middle_left"]
+    panels = (("(a) roll (deg)", lambda r: np.degrees(r["roll_rad"])),
+              ("(b) tire compression, 1st axle left (mm)", lambda r: -1e3 * r["unsprung_m"][:, 0]),
+              ("(c) spring force - F0, 2nd axle left (kN)", lambda r: 1e-3 * (r["spring_force_n"][:, 2] - f0)),
+              ("(d) suspension deflection, 3rd axle left (mm)", lambda r: 1e3 * r["deflection_m"][:, 4]))
+    fig, axes = _figure(2, 2)
+    for ax, (title, fn) in zip(axes.flat, panels):
+        ax.plot(mj["time_s"][::EVERY], fn(mj)[::EVERY], color="tab:blue", label="MuJoCo rig")
+        ax.plot(ode["time_s"][::EVERY], fn(ode)[::EVERY], color="k", ls="--", label="eq. 49-57, Radau")
+        _style(ax, title.split(" ", 1)[1], title)
+    fig.suptitle("9-DOF truck, 0.2 g sinusoidal lateral acceleration at 0.5 Hz (seed Figure 5-2)")
+    study.save_figure(fig, "ninedof_validation.png")
+
+
+def _per_side(study, name, title, corner, sturn, values, ylabel):
+    """2 x 2: cornering / S-turn x left / right, both layouts, middle and rear axle."""
+    fig, axes = _figure(2, 2)
+    for (label, row), runs in zip(MANEUVERS, (corner, sturn)):
+        for col, side in enumerate(("left", "right")):
+            ax = axes[row, col]
+            for kind, res in runs.items():
+                v = values(res)
+                for axle in ("middle", "rear"):
+                    ax.plot(res["time_s"], v[f"{axle}_{side}"], ls=AXLE_LINE[axle], label=f"{kind} {axle}",
+                            **STYLE[kind])
+            _style(ax, ylabel, f"{label}, {side} side")
+    fig.suptitle(title)
+    study.save_figure(fig, name)
+
+
+def study_figures(study, corner, sturn):
+    """Figures 5-6 (pressures), 5-7 (airspring forces), 5-8 (deflections), 5-9 (valve flows), 5-10 (roll, pitch)."""
+    def by_corner(key, scale):
+        return lambda res: {c: scale * res[key][:, i] for i, c in enumerate(nd.CORNERS)}
+    _per_side(study, "ninedof_pressures.png", "Drive airspring pressures (seed Figure 5-6)", corner, sturn,
+              lambda res: {c: 1e-3 * p for c, p in pressures(res).items()}, "gauge pressure (kPa)")
+    _per_side(study, "ninedof_forces.png", "Drive airspring forces (seed Figure 5-7)", corner, sturn,
+              by_corner("spring_force_n", 1e-3), "force (kN)")
+    _per_side(study, "ninedof_deflections.png", "Drive suspension deflections, + = compression (seed Figure 5-8)",
+              corner, sturn, by_corner("deflection_m", 1e3), "deflection (mm)")
+    fig, axes = _figure(1, 2, (11, 4))
+    for (label, col), runs in zip(MANEUVERS, (corner, sturn)):
+        ax = axes[0, col]
+        for kind, res in runs.items():
+            for j, v in enumerate(res["valve_names"]):
+                ax.plot(res["time_s"], 1e3 * res["air_valve_flow"][:, j], ls="-" if v.endswith("left") else "--",
+                        label=f"{kind} {v.split('_')[-1]} valve", **STYLE[kind])
+        _style(ax, "flow into the airsprings (g/s)", label)
+    fig.suptitle("Leveling-valve flows (seed Figure 5-9)")
+    study.save_figure(fig, "ninedof_valve_flows.png")
+    fig, axes = _figure(2, 2)
+    for (label, col), runs in zip(MANEUVERS, (corner, sturn)):
+        for row, key in enumerate(("roll_rad", "pitch_rad")):
+            ax = axes[row, col]
+            for kind, res in runs.items():
+                ax.plot(res["time_s"], np.degrees(res[key]), label=kind, **STYLE[kind])
+            _style(ax, f"{key.split('_')[0]} (deg)", f"{label}: {key.split('_')[0]}")
+    fig.suptitle("Roll (+ left side up) and pitch (+ nose down) (seed Figure 5-10)")
+    study.save_figure(fig, "ninedof_roll_pitch.png")
+
+
 def run(study):
-    params = nd.NineDof()
+    full = study.parameters()          # the shipped set with the user's --set (e.g. ninedof.k_sr=2e5)
+    params, parts = full.ninedof, full.pneumatics()
     study.write_json("params.json", {k: float(v) for k, v in dataclasses.asdict(params).items()})
     mj, ode, errors = run_validation(study, params)
     q = QUICK if study.quick else {}
     t_on, t_off = q.get("on_s", CORNERING["on_s"]), q.get("off_s", CORNERING["off_s"])
     a_c = CORNERING["amplitude_g"] * G0
-    corner = run_layouts(params, pulse(a_c, t_on, t_off), q.get("duration_s", CORNERING["duration_s"]))
+    corner = run_layouts(params, parts, pulse(a_c, t_on, t_off), q.get("duration_s", CORNERING["duration_s"]))
     f_s = q.get("sturn_frequency_hz", STURN["frequency_hz"])
-    sturn = run_layouts(params, sine(STURN["amplitude_g"] * G0, f_s, STURN["start_s"] if not q else 0.5, periods=1),
+    sturn = run_layouts(params, parts, sine(STURN["amplitude_g"] * G0, f_s, STURN["start_s"] if not q else 0.5, periods=1),
                         q.get("duration_s", STURN["duration_s"]))
     for name, runs in (("ninedof_cornering.csv", corner), ("ninedof_sturn.csv", sturn)):
         rows, cols = series_rows(runs)
         study.write_csv(name, rows, cols)
     cl = claims(errors, corner, sturn, t_on, t_off)
     study.write_json("claims.json", cl)
-    from semiroll.viz import ninedof_plots
-    ninedof_plots.validation_figure(study, mj, ode, nd.static_loads(params))
-    ninedof_plots.study_figures(study, corner, sturn, pressures)
+    validation_figure(study, mj, ode, nd.static_loads(params))
+    study_figures(study, corner, sturn)
     study.meta["headline"] = (f"validation worst {cl['ch5.validation']['value']:.3f} % of peak; cornering peak roll "
                               f"{cl['ch5.less_roll']['value']:+.1f} % balanced vs OE, pitch "
                               f"{cl['ch5.less_pitch']['value']:+.1f} %")
     study.meta["validation_errors_percent"] = errors
-    study.meta["note"] = ("the 9-DOF rig takes its parameters from parameters/ninedof.toml and the pneumatic parts' "
-                          "files; vehicle --set fields do not apply to it")
