@@ -206,8 +206,8 @@ def claims(errors, corner, sturn, t_on, t_off):
                     for m in ("corner", "sturn"))
         out[cid] = {"value": v["balanced"]["corner"], "unit": "kPa (balanced, cornering)",
                     "text": (f"peak {word} drive-axle pressure difference, cornering: balanced "
-                             f"{v['balanced']['corner']:.1f} kPa vs OE {v['oe']['corner']:.1f} kPa; S-turn: balanced "
-                             f"{v['balanced']['sturn']:.1f} kPa vs OE {v['oe']['sturn']:.1f} kPa"),
+                             f"{v['balanced']['corner']:.2f} kPa vs OE {v['oe']['corner']:.2f} kPa; S-turn: balanced "
+                             f"{v['balanced']['sturn']:.2f} kPa vs OE {v['oe']['sturn']:.2f} kPa"),
                     "holds": bool(holds)}
     for cid, key, word in (("ch5.less_roll", "roll_rad", "roll"), ("ch5.less_pitch", "pitch_rad", "pitch")):
         pk = {m: {k: peak(runs[k][key]) for k in LAYOUTS} for m, runs in (("corner", corner), ("sturn", sturn))}
