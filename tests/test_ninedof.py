@@ -73,6 +73,39 @@ def test_rig_rests_at_static_equilibrium(rear):
     rig.close()
 
 
+@pytest.mark.parametrize("rear", ("oe", "balanced"))
+def test_callback_airspring_forces_equal_the_network_stepped_from_python(rear):
+    """Corner the pneumatic rig for 1.5 s; the airspring forces the callback applied equal those of the same layout's
+    network stepped from Python with the heights, rates and valve deflections the callback saw, bit for bit; the
+    heights are h_design - delta of the rig's corners."""
+    from semiroll.pneumatics.layout import unit_layout
+    from semiroll.pneumatics.network import Network
+    rig = nd.NineDofRig(P, rear)
+    ref = Network(unit_layout("tractor", rear))
+    ns, nv = len(ref.spring_names), len(ref.valve_names)
+    h0 = TRACTOR_AIRSPRING.design_height
+    ref.initialize([h0] * ns, Gas().p_atm + rig.loads.tandem_axle / 2 / area(TRACTOR_AIRSPRING.coeffs(), h0),
+                   np.zeros(nv))
+    rig.set_lateral(0.15 * G0)
+    mujoco.mj_step(rig.model, rig.data)               # t = 0: forces at rest, nothing to advance
+    forces, ref_forces, t_prev = [], [], 0.0
+    for _ in range(1500):
+        t = rig.data.time
+        mujoco.mj_step(rig.model, rig.data)
+        st = rig.state
+        forces.append(st["forces"][:ns].copy())
+        ref_forces.append(ref.step(t - t_prev, st["heights"][:ns], st["rates"][:ns],
+                                   st["valve_deflection"][:nv]).copy())
+        t_prev = t
+        for i, name in enumerate(nd.CORNERS[2:], start=2):
+            s = rig.corners[i]["airspring"]
+            assert st["heights"][s] == TRACTOR_AIRSPRING.design_height - st["deflection"][i]
+    assert rig.status == 0
+    assert np.array_equal(np.array(forces), np.array(ref_forces))
+    assert np.ptp(np.array(forces)) > 1e3                # the springs really worked
+    rig.close()
+
+
 def test_validation_against_equations_49_57():
     """Seed Figure 5-2: 0.2 g at 0.5 Hz, linear rear springs, 10 s; roll, 1st-axle tire compression, 2nd-axle spring
     force and 3rd-axle deflection of the rig within 1 % of each signal's peak of the Radau solution."""

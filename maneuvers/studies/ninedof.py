@@ -39,7 +39,8 @@ SIDES = ("left", "right")
 VALIDATION = {"amplitude_g": 0.2, "frequency_hz": 0.5, "duration_s": 10.0}
 CORNERING = {"amplitude_g": 0.15, "on_s": 2.0, "off_s": 7.0, "duration_s": 15.0}
 STURN = {"amplitude_g": 0.15, "frequency_hz": 0.14, "start_s": 1.0, "duration_s": 15.0}
-QUICK = {"validation_s": 2.0, "on_s": 0.5, "off_s": 1.5, "duration_s": 2.5, "sturn_frequency_hz": 0.5}
+QUICK = {"validation_s": 2.0, "on_s": 0.5, "off_s": 1.5, "duration_s": 2.5, "sturn_frequency_hz": 0.5,
+         "sturn_start_s": 0.5}
 RECORD_EVERY = 10            # steps between the study's samples (10 ms)
 SETTLING_BAND = 0.05         # roll settling: within 5 % of the OE cornering peak roll (one band for both layouts)
 
@@ -328,11 +329,11 @@ def run(study):
     mj, ode, errors = run_validation(study, params)
     q = QUICK if study.quick else {}
     t_on, t_off = q.get("on_s", CORNERING["on_s"]), q.get("off_s", CORNERING["off_s"])
-    a_c = CORNERING["amplitude_g"] * G0
-    corner = run_layouts(params, parts, pulse(a_c, t_on, t_off), q.get("duration_s", CORNERING["duration_s"]))
-    f_s = q.get("sturn_frequency_hz", STURN["frequency_hz"])
-    sturn = run_layouts(params, parts, sine(STURN["amplitude_g"] * G0, f_s, STURN["start_s"] if not q else 0.5, periods=1),
-                        q.get("duration_s", STURN["duration_s"]))
+    corner = run_layouts(params, parts, pulse(CORNERING["amplitude_g"] * G0, t_on, t_off),
+                         q.get("duration_s", CORNERING["duration_s"]))
+    s_turn = sine(STURN["amplitude_g"] * G0, q.get("sturn_frequency_hz", STURN["frequency_hz"]),
+                  q.get("sturn_start_s", STURN["start_s"]), periods=1)
+    sturn = run_layouts(params, parts, s_turn, q.get("duration_s", STURN["duration_s"]))
     for name, runs in (("ninedof_cornering.csv", corner), ("ninedof_sturn.csv", sturn)):
         rows, cols = series_rows(runs)
         study.write_csv(name, rows, cols)
