@@ -89,7 +89,7 @@ def run_layouts(params, parts, lateral, duration):
         rig = nd.NineDofRig(params, kind, parts)
         res = nd.simulate(rig, lateral, duration, every=RECORD_EVERY)
         res["lateral_m_per_s2"] = np.array([lateral(t) for t in res["time_s"]])
-        res["spring_names"], res["valve_names"] = rig.net.spring_names, rig.net.valve_names
+        res["valve_names"] = rig.net.valve_names
         res["corner_of_spring"] = {rig.corners[i]["airspring"]: nd.CORNERS[i] for i in range(nd.N_CORNERS)
                                    if rig.corners[i]["airspring"] >= 0}
         res["p_atm"] = rig.net.gas.p_atm
