@@ -311,17 +311,24 @@ def figure(rows):
         (lo, hi), dflt = band(axle)
         ax.axvspan(knm_per_deg(lo), knm_per_deg(hi), color="0.9", label="measured band (SAE 922426, 2nd-hand)")
         ax.axvline(knm_per_deg(dflt), color="0.4", ls=":", label="TruckSim default (8.5 kN m/deg)")
+        combined = next((r for r in rows if r["varied"] == "measured_band"), None)
         for name, ls in zip(varied, ("-", "--")):
-            pts = sorted([r for r in rows if r["varied"] == name] + ([default] if default else []),
+            # the default closes the solid line only: the dashed line moves the steer axle as well
+            pts = sorted([r for r in rows if r["varied"] == name] + ([default] if default and ls == "-" else []),
                          key=lambda r: r[f"{axle}_aux_knm_per_deg"])
             for metric in METRICS:
                 u = unit if METRICS[metric][2] else "vehicle"
                 x = [r[f"{axle}_aux_knm_per_deg"] for r in pts]
                 y = [np.nan if r[f"{metric}_{u}_reduction_pct"] is None else r[f"{metric}_{u}_reduction_pct"]
                      for r in pts]
-                if len(pts) > (1 if default else 0):
+                if pts:
                     ax.plot(x, y, ls, marker="o", ms=3, color=colors[metric],
                             label=f"{LABELS[metric]}" + (" (steer axle too)" if ls == "--" else ""))
+                if combined is not None and ls == "-" and combined[f"{metric}_{u}_reduction_pct"] is not None:
+                    ax.plot(combined[f"{axle}_aux_knm_per_deg"], combined[f"{metric}_{u}_reduction_pct"], "*",
+                            ms=11, color=colors[metric], mec="k", mew=0.5)
+        if combined is not None:
+            ax.plot([], [], "*", ms=11, color="w", mec="k", label="all axles mid-band")
         ax.set(xlabel=f"{axle} axle aux roll stiffness, kN m/deg per axle",
                ylabel=f"{unit}: BA/BA vs OE/OE, %", title=f"{unit}: {axle} axles' aux stiffness varied")
     ax = axes[2]
