@@ -87,7 +87,10 @@ def test_csv_numbers_are_the_runs_summaries(quick):
             assert float(row[f"srt_vehicle_{tag}"]) == srt["ay_g"] and row[f"srt_unit_{tag}"] == srt["unit"]
             # the tilt run found the threshold and stopped at lift-off, before its duration
             assert summary["status"] == "ok" and summary["simulated_s"] < sc["maneuver"]["duration_s"] - 1.0
-            assert srt["ay_g"] == pytest.approx(sc["maneuver"]["tilt_rate_g_per_s"] * srt["time_s"], abs=1e-9)
+            # ... at the tilt of its last trace segment's start (maneuvers/run.py: one tilt per segment)
+            segment = 1.0 / sc["output"]["trace_hz"]
+            assert srt["ay_g"] == pytest.approx(sc["maneuver"]["tilt_rate_g_per_s"] * (srt["time_s"] - segment),
+                                                abs=1e-9)
         for metric in list(METRICS) + ["srt"]:
             for unit in (("tractor", "trailer") if metric != "srt" else ("vehicle",)):
                 oe, ba = float(row[f"{metric}_{unit}_oe"]), float(row[f"{metric}_{unit}_ba"])
