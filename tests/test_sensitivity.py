@@ -7,6 +7,9 @@ import tomllib
 import pytest
 
 from semiroll import cli
+from semiroll.maneuvers.scenario import dumps, load
+from semiroll.maneuvers.sweepfile import run_id_of
+from semiroll.resources import scenario_file
 from semiroll.parameters import entries
 from semiroll.vehicle.parameters import Parameters  # noqa: F401  (loads the parameter files' entries)
 
@@ -35,15 +38,16 @@ def _runs(out):
     """{(maneuver, suspension, trailer aux N m/rad, flow factor): (summary, scenario)} of every run directory."""
     aux_default = entries("trailer_suspension")["aux_roll_stiffness"].value
     fill_default = entries("oe_leveling_valve")["fill_max"].value
+    maneuver_of = {"lane_change": "lane_change", "steady_cornering": "cornering", "tilt_table": "tilt_table"}
     runs = {}
-    for maneuver in ("lane_change", "cornering", "tilt_table"):
-        for d in (out / "sweeps" / maneuver / "runs").iterdir():
-            sc = tomllib.loads((d / "scenario.toml").read_text())
-            aux = sc.get("trailer_suspension", {}).get("aux_roll_stiffness", aux_default)
-            factor = sc.get("oe_leveling_valve", {}).get("fill_max", fill_default) / fill_default
-            key = (maneuver, sc["vehicle"]["tractor_suspension"], aux, round(factor, 9))
-            assert sc["vehicle"]["trailer_suspension"] == sc["vehicle"]["tractor_suspension"]
-            runs[key] = (json.loads((d / "summary.json").read_text()), sc)
+    for d in (out / "sweeps" / "runs" / "runs").iterdir():
+        sc = tomllib.loads((d / "scenario.toml").read_text())
+        maneuver = maneuver_of[sc["maneuver"]["kind"]]
+        aux = sc.get("trailer_suspension", {}).get("aux_roll_stiffness", aux_default)
+        factor = sc.get("oe_leveling_valve", {}).get("fill_max", fill_default) / fill_default
+        key = (maneuver, sc["vehicle"]["tractor_suspension"], aux, round(factor, 9))
+        assert sc["vehicle"]["trailer_suspension"] == sc["vehicle"]["tractor_suspension"]
+        runs[key] = (json.loads((d / "summary.json").read_text()), sc)
     return runs
 
 
@@ -100,6 +104,19 @@ def test_csv_numbers_are_the_runs_summaries(quick):
     for part in ("oe_leveling_valve", "balanced_leveling_valve"):
         for name in ("fill_max", "exhaust_max"):
             assert sc[part][name] == pytest.approx(2.0 * entries(part)[name].value, rel=1e-12)
+
+
+def test_a_run_is_its_shipped_scenario_with_the_study_fields(quick):
+    """The one sweep's points carry each maneuver's shipped file: a cornering run's scenario is
+    steady_cornering_28mph.toml with the point's fields and the quick set-up's duration and trace rate."""
+    out, _, rows = quick
+    lo = float(rows[0]["value_nm_per_rad"])
+    sc = load(scenario_file("steady_cornering_28mph"), [
+        'vehicle.tractor_suspension="oe"', 'vehicle.trailer_suspension="oe"', f"{AUX}={lo!r}",
+        "maneuver.duration_s=16.0", "output.trace_hz=25.0"])
+    run_ids = {d.name for d in (out / "sweeps" / "runs" / "runs").iterdir()}
+    assert run_id_of(sc) in run_ids
+    assert (out / "sweeps" / "runs" / "runs" / run_id_of(sc) / "scenario.toml").read_text() == dumps(sc)
 
 
 def test_steady_roll_falls_with_the_trailer_aux_stiffness(quick):

@@ -9,7 +9,7 @@ peak |LTR| (steady_cornering_28mph; steady: the run's mean roll over its last 20
 of the static rollover threshold (tilt_table_full: a_y/g = tan theta when the first unit lifts all wheels of one
 side; one number for the combination, the unit that lifts is in the CSV).
 
-Points (each runs OE/OE and BA/BA on the three maneuvers, through study.sweep):
+Points (each runs OE/OE and BA/BA on the three maneuvers, through one study.sweep: DIR/sweeps/runs/):
 * the default parameter set (TruckSim's 8500 N m/deg on every axle: outside the measured band of every unit);
 * each unit's auxiliary roll stiffness (`<part>.aux_roll_stiffness`, N m/rad per axle) at points evenly across its
   measured band (the parameter entry's `band`: SAE 922426 second-hand, parameters/*_suspension.toml), the other unit
@@ -24,12 +24,14 @@ The seed's stated reductions (§6.3: lane-change peak-to-peak "nearly 8%", stead
 as 16.5%") are drawn as reference lines; claims.json says whether they fall inside the range the band gives.
 """
 import math
+import tomllib
 
 import numpy as np
 
 from semiroll.maneuvers.study import StudyError, finite
 from semiroll.maneuvers.scenario import parse_override
 from semiroll.parameters import ParameterError, entries, resolve_path
+from semiroll.resources import scenario_file
 from semiroll.vehicle.parameters import Parameters
 
 NAME = "sensitivity"
@@ -43,6 +45,7 @@ AUX = {"steer": "steer_suspension.aux_roll_stiffness", "drive": "drive_suspensio
        "trailer": "trailer_suspension.aux_roll_stiffness"}
 VALVES = ("oe_leveling_valve", "balanced_leveling_valve")
 FLOW_FIELDS = ("fill_max", "exhaust_max")
+SWEEP, BASE = "runs", "lane_change_35mph"      # DIR/sweeps/runs/; the base the maneuvers' points override
 SEED = {"lc_p2p_roll": -8.0, "sc_peak_roll": -16.5}       # seed §6.3 (text of Figure 6-9), %
 
 # metric -> (maneuver, summary key, per unit); the metric order is the CSV's
@@ -172,19 +175,32 @@ def columns():
     return cols + ["srt_unit_oe", "srt_unit_ba", "status"]
 
 
+def maneuver_fields(maneuver):
+    """Every field of a shipped scenario file as dotted names, then the study's own fields for that maneuver."""
+    base, fixed = maneuver
+    with open(scenario_file(base), "rb") as f:
+        doc = tomllib.load(f)
+    return {**{f"{section}.{k}": v for section, fields in doc.items() for k, v in fields.items()}, **fixed}
+
+
 def run(study):
     check_overrides(study.overrides)
     cfg = setup(study.quick)
     configs = configurations(cfg)
-    runs = {}          # (maneuver, config index, suspension tag) -> (Point, status, summary)
-    for maneuver, (base, fixed) in cfg["maneuvers"].items():
-        points = [{**c["fields"], "vehicle.tractor_suspension": s, "vehicle.trailer_suspension": s} for c in configs for s in SUSPENSIONS.values()]
-        res = study.sweep(maneuver, base, points=points, fixed=fixed)
-        if len(res) != len(points):
-            raise StudyError(f"sweep {maneuver}: {len(points)} points gave {len(res)} distinct runs (two "
-                             f"configurations are the same scenario)")
-        for i, r in enumerate(res):
-            runs[maneuver, i // len(SUSPENSIONS), list(SUSPENSIONS)[i % len(SUSPENSIONS)]] = r
+    # one sweep for the three maneuvers (one worker pool: each pool start costs the project's import per worker):
+    # a point carries every field of its maneuver's shipped file, so it resolves to the scenario that file + the
+    # study's fields would give (the same run id)
+    keys = [(m, i, tag) for m in cfg["maneuvers"] for i in range(len(configs)) for tag in SUSPENSIONS]
+    points = [{**maneuver_fields(cfg["maneuvers"][m]), **configs[i]["fields"],
+               "vehicle.tractor_suspension": SUSPENSIONS[tag], "vehicle.trailer_suspension": SUSPENSIONS[tag]}
+              for m, i, tag in keys]
+    user = dict(parse_override(item) for item in study.overrides)     # the user's --set wins over a point's field
+    points = [{**p, **{k: v for k, v in user.items() if k in p}} for p in points]
+    res = study.sweep(SWEEP, BASE, points=points)
+    if len(res) != len(points):
+        raise StudyError(f"sweep {SWEEP}: {len(points)} points gave {len(res)} distinct runs (two configurations "
+                         f"are the same scenario)")
+    runs = dict(zip(keys, res))     # (maneuver, config index, suspension tag) -> (Point, status, summary)
     rows = [row(i, c, runs, cfg["maneuvers"]) for i, c in enumerate(configs)]
     study.write_csv("sensitivity.csv", rows, columns())
     claims = make_claims(rows)
