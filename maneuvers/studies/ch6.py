@@ -41,15 +41,13 @@ axes have one of the two signs opposite to ours (its sign conventions are not in
 the sign of W, the physical quantity. The roll stiffness of Fig. 6-13 is the secant K = M_air / phi_s (N m/deg)
 where |phi_s| > MIN_ROLL_DEG.
 """
-import json
-import math
-
 import numpy as np
 
-from semiroll.pneumatics.units import G0, MPH
+from semiroll.pneumatics.units import MPH
 
-from ..channels import CONVENTIONS, SIDES, airspring_column, from_arrow  # noqa: F401  (CONVENTIONS: figure notes)
+from ..channels import SIDES, airspring_column, from_arrow
 from ..run import run_parameters
+from ..scenario import load
 from ..study import finite
 
 NAME = "ch6"
@@ -107,18 +105,20 @@ def axle_antiroll(trace, unit, axle, geometry):
     return g * 0.5 * s * (col["right", "force_n"] - col["left", "force_n"]) * np.cos(phi), phi
 
 
-def unit_antiroll(trace, unit, axles, geometry):
+def unit_antiroll(trace, unit, axles, geometry, closed=True):
     """(M_air: the sum over `axles` (labels, e.g. ("a1", "a2")) in N m, phi_s: their mean in rad, W: the sum of
-    each axle's loop work in J) of one unit."""
+    each axle's loop work in J, loop_work(closed)) of one unit."""
     per = [axle_antiroll(trace, unit, a, geometry) for a in axles]
-    return (sum(m for m, _ in per), sum(p for _, p in per) / len(per), sum(loop_work(m, p) for m, p in per))
+    return (sum(m for m, _ in per), sum(p for _, p in per) / len(per),
+            sum(loop_work(m, p, closed) for m, p in per))
 
 
-def loop_work(moment, phi):
-    """W = -oint M dphi (J; M in N m, phi in rad) along the samples, closed by the chord from the last sample back
-    to the first (trapezoid rule): the work the airsprings' air does on the body's roll (module docstring)."""
-    m = np.append(moment, moment[0])
-    p = np.append(phi, phi[0])
+def loop_work(moment, phi, closed=True):
+    """W = -oint M dphi (J; M in N m, phi in rad) along the samples (trapezoid rule), closed by the chord from the
+    last sample back to the first (closed=False: the open path's -int M dphi): the work the airsprings' air does on
+    the body's roll (module docstring)."""
+    m = np.append(moment, moment[0]) if closed else np.asarray(moment)
+    p = np.append(phi, phi[0]) if closed else np.asarray(phi)
     return float(-np.sum(0.5 * (m[1:] + m[:-1]) * np.diff(p)))
 
 
@@ -212,13 +212,13 @@ def _details(run_dir):
     table = pq.read_table(run_dir / "trace.parquet")
     channels = from_arrow(table.schema)
     params = run_parameters(run_dir)
-    sc = json.loads(json.dumps(_scenario(run_dir)))
+    loop = load(run_dir / "scenario.toml")["maneuver"]["kind"] == "lane_change"   # a lane change ends where it began
     t = _col(table, "time_s")
     tail = t >= 0.8 * t[-1]              # the steady part, as summary.json's steady_roll_deg
-    d = {"run_dir": run_dir, "time": t, "scenario": sc, "p_atm": params.p_atm, "units": {}}
+    d = {"time": t, "p_atm": params.p_atm, "loop": loop, "units": {}}
     for u in UNITS:
         axles = tuple(dict.fromkeys(c.axle for c in channels if c.group == "airspring_force" and c.part == u))
-        m, phi, work = unit_antiroll(table, u, axles, params.units[u])
+        m, phi, work = unit_antiroll(table, u, axles, params.units[u], closed=loop)
         pres = {(a, s): _col(table, airspring_column(u, a, s, "pressure_pa")) for a in axles for s in SIDES}
         roll = _col(table, f"{u}_roll_deg")
         # jounce (compressed) side in the steady part: right when the body rolls left side up (roll > 0)
@@ -238,11 +238,6 @@ def _details(run_dir):
             "front_rear_dp_max_pa": float(np.max(np.abs(fr_dp))),
             "front_rear_dp_rms_pa": float(np.sqrt(np.mean(fr_dp ** 2)))}
     return d
-
-
-def _scenario(run_dir):
-    from ..scenario import load
-    return load(run_dir / "scenario.toml")
 
 
 # ---------------------------------------------------------------- claims
@@ -413,14 +408,14 @@ def _undecided(unit, why):
 
 
 def _meta(study, claims, lc_rows, sc_rows):
-    lc = claims["ch6.lc_p2p"]["text"].split(": ", 1)[1].split("; seed")[0]
-    sc = claims["ch6.sc_peak"]["text"].split(": ", 1)[0]
+    lc = _reduction(lc_rows, "p2p_roll_deg", "full", COMPARE_MPH, "0.15g")
+    iso = _reduction(lc_rows, "p2p_roll_deg", "full", COMPARE_MPH, "0.4Hz")
     pk = _reduction(sc_rows, "peak_roll_deg", "full", sc_rows[0]["speed_mph"])
     st = _reduction(sc_rows, "steady_roll_deg", "full", sc_rows[0]["speed_mph"])
-    study.meta["headline"] = (f"BA/BA vs OE/OE full load: lane-change {COMPARE_MPH:g} mph p2p roll {lc}; "
+    study.meta["headline"] = (f"BA/BA vs OE/OE full load: lane-change {COMPARE_MPH:g} mph p2p roll {_fmt_pct(lc)} "
+                              f"on the 0.15-g path ({_fmt_pct(iso)} on the 0.4-Hz one); "
                               f"cornering peak roll {_fmt_pct(pk)}, steady {_fmt_pct(st)}; ranking matches the "
                               f"seed in {claims['ch6.ranking']['value']} {claims['ch6.ranking']['unit']}")
-    del sc
     study.meta["comparison"] = ("BA/BA vs OE/OE at full load; lane change at 35 mph on the 0.15-g path "
                                 "(transition_m = 0) as the primary, the 0.4-Hz full-lane path (transition = speed / "
                                 "0.4 Hz) beside it; steady cornering at 28 mph, R = 262.5 ft")
@@ -501,8 +496,8 @@ def _figures(study, detail, lc_rows, sc_rows, configs, loads, speeds):
     def moment(ax, d, unit, cfg, color):
         u = d["units"][unit]
         x, y = np.degrees(u["phi_s_rad"]), u["moment_nm"] * 1e-3
-        ax.plot(x, y, color=color, lw=1.1,
-                label=f"{config_label(*cfg)}: W = {u['work_j']:+.0f} J, {u['direction']}")
+        what = f"W = {u['work_j']:+.0f} J, {u['direction']}" if d["loop"] else f"-int M dphi = {u['work_j']:+.0f} J"
+        ax.plot(x, y, color=color, lw=1.1, label=f"{config_label(*cfg)}: {what}")
         _arrows(ax, x, y, color)
     _panels(study, detail, FIGURES[4], "Airspring anti-roll moment M_air = sum g (s/2)(F_r - F_l) cos(phi_s) against "
             "the suspension roll phi_s (seed Fig. 6-12); W = -oint M_air dphi_s, the air's work on the body's roll "
