@@ -47,7 +47,7 @@ from semiroll.pneumatics.units import MPH
 
 from ..channels import SIDES, airspring_column, from_arrow
 from ..run import run_parameters
-from ..scenario import load
+from ..scenario import load, scenario_parameters
 from ..study import finite
 
 NAME = "ch6"
@@ -71,6 +71,8 @@ SEED_SC_PEAK_PCT = -16.5        # seed §6.3: "diminished by as much as 16.5%"
 ABOUT = 0.5                     # "about X %" holds when ours is within +-50 % of X (stated in the claim's text)
 LITTLE = 0.5                    # "little effect": the empty-trailer reduction is below half the full-load one
 CONSIDERABLY = 2.0              # "considerably larger": at least twice
+CHARGED = 0.25                  # "charges the jounce side and purges the rebound side (at the same rate)": the
+                                # jounce side's net inflow is at least a quarter of the rebound side's outflow
 MIN_ROLL_DEG = 0.2              # the secant roll stiffness is drawn only where |phi_s| exceeds this
 QUICK = {"lane_change_s": 9.0, "cornering_s": 12.0}   # shortened durations of the quick set-up
 
@@ -161,19 +163,16 @@ def run(study):
     study.write_csv("lane_change.csv", lc_rows, LC_COLUMNS)
     study.write_csv("steady_cornering.csv", sc_rows, SC_COLUMNS)
 
-    runs = {("lane_change", r["path"], r["tractor_suspension"], r["trailer_suspension"], r["load"], r["speed_mph"]):
-            study.run_dir("lane_change", p) for r, (p, _, _) in zip(lc_rows, lc)}
-    runs.update({("steady_cornering", "", r["tractor_suspension"], r["trailer_suspension"], r["load"],
-                  r["speed_mph"]): study.run_dir("steady_cornering", p) for r, (p, _, _) in zip(sc_rows, sc)})
-    ok = {(r["path"] if "path" in r else "", r["tractor_suspension"], r["trailer_suspension"], r["load"],
-           r["speed_mph"]) for r in lc_rows + sc_rows if r["status"] == "ok"}
     sc_speed = sc_rows[0]["speed_mph"]
-    detail = {m: {cfg: _details(runs[(m, path, *cfg, "full", speed)])
-                  for cfg in (CONFIGS[0], CONFIGS[-1]) if (path, *cfg, "full", speed) in ok}
-              for m, path, speed in (("lane_change", "0.15g", COMPARE_MPH), ("steady_cornering", "", sc_speed))}
-    detail["lane_change_0.4Hz"] = {cfg: _details(runs[("lane_change", "0.4Hz", *cfg, "full", COMPARE_MPH)])
-                                   for cfg in (CONFIGS[0], CONFIGS[-1])
-                                   if ("0.4Hz", *cfg, "full", COMPARE_MPH) in ok}
+    points = {p.run_id: p for p, _, _ in lc + sc}
+
+    def compared(sweep, rows, speed, path=None):        # the full-load OE/OE and BA/BA runs that finished
+        return {cfg: _details(study.run_dir(sweep, points[r["run_id"]])) for cfg in (CONFIGS[0], CONFIGS[-1])
+                if (r := _pick(rows, cfg, "full", speed, path))}
+
+    detail = {"lane_change": compared("lane_change", lc_rows, COMPARE_MPH, "0.15g"),
+              "lane_change_0.4Hz": compared("lane_change", lc_rows, COMPARE_MPH, "0.4Hz"),
+              "steady_cornering": compared("steady_cornering", sc_rows, sc_speed)}
     claims = _claims(lc_rows, sc_rows, detail, loads, sc_speed)
     study.write_json("claims.json", claims)
     _figures(study, detail, lc_rows, sc_rows, configs, loads, speeds)
@@ -181,18 +180,23 @@ def run(study):
 
 
 def _row(point, status, summary, maneuver):
-    """One CSV row of a sweep point from its resolved scenario and its summary.json (None metrics: empty cells)."""
-    v, mv = point.scenario["vehicle"], point.scenario["maneuver"]
+    """One CSV row of a sweep point from its resolved scenario (the point's own fields if the scenario refused it)
+    and its summary.json (None metrics: empty cells)."""
+    def field(name):
+        section, key = name.split(".")
+        return point.values[name] if name in point.values else (point.scenario or {}).get(section, {}).get(key)
+
     s = summary or {}
 
     def unit_metric(key, unit):
         return finite(s.get(key, {}).get(unit)) if isinstance(s.get(key), dict) else None
 
-    row = {"tractor_suspension": v["tractor_suspension"], "trailer_suspension": v["trailer_suspension"],
-           "load": v["load"], "speed_mph": float(mv["speed_mph"])}
+    row = {"tractor_suspension": field("vehicle.tractor_suspension"),
+           "trailer_suspension": field("vehicle.trailer_suspension"), "load": field("vehicle.load"),
+           "speed_mph": finite(field("maneuver.speed_mph"))}
     if maneuver == "lane_change":
-        row["path"] = "0.15g" if mv["transition_m"] == 0.0 else "0.4Hz"
-        row["transition_m"] = float(mv["transition_m"])
+        row["transition_m"] = finite(field("maneuver.transition_m"))
+        row["path"] = "0.15g" if row["transition_m"] == 0.0 else "0.4Hz"
     for key, col in (("peak_roll_deg", "peak_roll_deg"), ("p2p_roll_deg", "p2p_roll_deg"),
                      ("steady_roll_deg", "steady_roll_deg"), ("peak_abs_ltr", "peak_ltr")):
         for u in UNITS:
@@ -212,10 +216,12 @@ def _details(run_dir):
     table = pq.read_table(run_dir / "trace.parquet")
     channels = from_arrow(table.schema)
     params = run_parameters(run_dir)
-    loop = load(run_dir / "scenario.toml")["maneuver"]["kind"] == "lane_change"   # a lane change ends where it began
+    sc = load(run_dir / "scenario.toml")
+    loop = sc["maneuver"]["kind"] == "lane_change"        # a lane change ends where it began: a closed loop
     t = _col(table, "time_s")
     tail = t >= 0.8 * t[-1]              # the steady part, as summary.json's steady_roll_deg
-    d = {"time": t, "p_atm": params.p_atm, "loop": loop, "units": {}}
+    d = {"time": t, "p_atm": params.p_atm, "loop": loop, "units": {},
+         "tank_pa": scenario_parameters(sc).tank.gauge_pressure}
     for u in UNITS:
         axles = tuple(dict.fromkeys(c.axle for c in channels if c.group == "airspring_force" and c.part == u))
         m, phi, work = unit_antiroll(table, u, axles, params.units[u], closed=loop)
@@ -232,6 +238,7 @@ def _details(run_dir):
             "axles": axles, "roll_deg": roll, "ay_g": _col(table, f"{u}_ay_g"), "moment_nm": m, "phi_s_rad": phi,
             "work_j": work, "direction": loop_direction(phi, m), "pressure_pa": pres, "flows_kgps": flows,
             "jounce": jounce,
+            "jounce_peak_pa": max(float(np.max(pres[a, jounce])) for a in axles) - params.p_atm,
             "net_mass_kg": {s: float(np.trapezoid(f, t)) for s, f in flows.items()},
             "peak_flow_kgps": max(float(np.max(np.abs(f))) for f in flows.values()),
             "side_dp_steady_pa": float(np.mean(side_dp[tail])),
@@ -341,13 +348,17 @@ def _claims(lc_rows, sc_rows, detail, loads, sc_speed):
             du = ba["units"][u]
             j, r = du["jounce"], "left" if du["jounce"] == "right" else "right"
             mj, mr = du["net_mass_kg"][j], du["net_mass_kg"][r]
-            holds &= mj > 0 > mr
-            parts.append(f"{u}: jounce ({j}) valve {mj * 1e3:+.1f} g, rebound ({r}) {mr * 1e3:+.1f} g")
+            holds &= mj > CHARGED * -mr > 0
+            parts.append(f"{u}: jounce ({j}) valve {mj * 1e3:+.1f} g, rebound ({r}) {mr * 1e3:+.1f} g, jounce "
+                         f"airsprings up to {du['jounce_peak_pa'] * 1e-3:.0f} kPa gauge against the tank's "
+                         f"{ba['tank_pa'] * 1e-3:.0f} kPa")
         c["ch6.jounce_charge"] = {
             "value": ba["units"]["trailer"]["net_mass_kg"][ba["units"]["trailer"]["jounce"]] * 1e3,
             "unit": "g (net air into the trailer's jounce-side airsprings through its valve, BA/BA full load)",
             "text": (f"steady cornering {sc_speed:g} mph, BA/BA full load, net valve flow over the run (+ = into the "
-                     "airsprings): " + "; ".join(parts)),
+                     "airsprings): " + "; ".join(parts) + " (a valve cannot charge airsprings above the tank "
+                     f"pressure; holds: each unit's jounce side takes in at least {CHARGED:g} x what its rebound "
+                     "side purges)"),
             "holds": bool(holds)}
     else:
         c["ch6.jounce_charge"] = _undecided("g", "the BA/BA full-load cornering run did not finish")
@@ -438,7 +449,8 @@ def _panels(study, detail, name, title, rows, draw, ylabel, xlabel="time (s)"):
     import matplotlib.pyplot as plt
     cols = [(m, label) for m, label in MANEUVERS if detail.get(m)]
     fig, axes = plt.subplots(len(rows), max(1, len(cols)), figsize=(4.2 * max(1, len(cols)), 3.2 * len(rows)),
-                             squeeze=False, layout="constrained")
+                             squeeze=False)
+    fig.subplots_adjust(hspace=0.45, wspace=0.3)
     for i, row in enumerate(rows):
         for j, (m, label) in enumerate(cols):
             ax = axes[i, j]
@@ -525,8 +537,8 @@ def _bars(study, name, title, rows, metric, configs, loads, groups, ylabel, dots
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(len(UNITS), len(loads), figsize=(3.6 * len(loads) + 1, 6.4), squeeze=False,
-                             layout="constrained")
+    fig, axes = plt.subplots(len(UNITS), len(loads), figsize=(3.6 * len(loads) + 1, 6.4), squeeze=False)
+    fig.subplots_adjust(hspace=0.35, wspace=0.3)
     w = 0.8 / len(configs)
     for i, unit in enumerate(UNITS):
         for j, load in enumerate(loads):
