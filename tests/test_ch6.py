@@ -11,6 +11,7 @@ import pytest
 from semiroll.cli import main
 from semiroll.maneuvers.run import UnitGeometry
 from semiroll.maneuvers.studies import ch6
+from semiroll.pneumatics.units import MPH
 from semiroll.vehicle import suspension
 
 G, S, HD = 1.9226, 0.762, 0.28          # motion ratio, airspring spacing (m), design height (m): the drive tandem's
@@ -91,7 +92,7 @@ def test_quick_study_files_columns_and_rows_from_the_runs(tmp_path):
     # quick set-up: OE/OE and BA/BA, full load, 35 mph on both lane-change paths; 28 mph cornering
     assert sorted((r["tractor_suspension"], r["path"]) for r in lc) == [
         ("balanced", "0.15g"), ("balanced", "0.4Hz"), ("oe", "0.15g"), ("oe", "0.4Hz")]
-    assert {float(r["transition_m"]) for r in lc} == {0.0, pytest.approx(35 * 0.44704 / 0.4)}
+    assert sorted(float(r["transition_m"]) for r in lc) == pytest.approx([0.0, 0.0, 35 * MPH / 0.4, 35 * MPH / 0.4])
     assert len(sc) == 2 and {r["speed_mph"] for r in sc} == {"28.0"}
     for sweep, rows in (("lane_change", lc), ("steady_cornering", sc)):
         for r in rows:

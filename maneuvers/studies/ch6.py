@@ -41,6 +41,8 @@ axes have one of the two signs opposite to ours (its sign conventions are not in
 the sign of W, the physical quantity. The roll stiffness of Fig. 6-13 is the secant K = M_air / phi_s (N m/deg)
 where |phi_s| > MIN_ROLL_DEG.
 """
+import math
+
 import numpy as np
 
 from semiroll.pneumatics.units import MPH
@@ -74,7 +76,9 @@ CONSIDERABLY = 2.0              # "considerably larger": at least twice
 CHARGED = 0.25                  # "charges the jounce side and purges the rebound side (at the same rate)": the
                                 # jounce side's net inflow is at least a quarter of the rebound side's outflow
 MIN_ROLL_DEG = 0.2              # the secant roll stiffness is drawn only where |phi_s| exceeds this
-QUICK = {"lane_change_s": 9.0, "cornering_s": 12.0}   # shortened durations of the quick set-up
+# the quick set-up: shorter straights before the maneuver and shorter runs (the lane change ends 5.3 s in)
+QUICK_LANE_CHANGE = {"maneuver.lead_in_m": 20.0, "maneuver.duration_s": 6.5}
+QUICK_CORNERING = {"maneuver.straight_ft": 50.0, "maneuver.duration_s": 6.0}
 
 LC_COLUMNS = ("tractor_suspension", "trailer_suspension", "load", "speed_mph", "path", "transition_m",
               "peak_roll_deg_tractor", "peak_roll_deg_trailer", "p2p_roll_deg_tractor", "p2p_roll_deg_trailer",
@@ -88,6 +92,15 @@ SC_COLUMNS = ("tractor_suspension", "trailer_suspension", "load", "speed_mph",
 def iso_transition_m(speed_mph):
     """Transition length (m) of the 0.4-Hz full-lane change: the one-period sine lasts 1 / 0.4 Hz = 2.5 s."""
     return speed_mph * MPH / ISO_LANE_CHANGE_HZ
+
+
+def _path_name(transition_m, speed_mph):
+    """"0.15g" (transition 0), "0.4Hz" (speed / 0.4 Hz), else the length itself (a user's --set), e.g. "50 m"."""
+    if transition_m == 0.0:
+        return PATHS[0]
+    if transition_m is not None and speed_mph and math.isclose(transition_m, iso_transition_m(speed_mph)):
+        return PATHS[1]
+    return f"{transition_m:g} m"
 
 
 def config_label(tractor, trailer):
@@ -143,8 +156,8 @@ def run(study):
     configs = (CONFIGS[0], CONFIGS[-1]) if quick else CONFIGS
     loads = ("full",) if quick else LOADS
     speeds = (COMPARE_MPH,) if quick else SPEEDS_MPH
-    lc_fixed = {"maneuver.duration_s": QUICK["lane_change_s"]} if quick else {}
-    sc_fixed = {"maneuver.duration_s": QUICK["cornering_s"]} if quick else {}
+    lc_fixed = QUICK_LANE_CHANGE if quick else {}
+    sc_fixed = QUICK_CORNERING if quick else {}
 
     def point(cfg, load, **more):
         return {"vehicle.tractor_suspension": cfg[0], "vehicle.trailer_suspension": cfg[1], "vehicle.load": load,
@@ -196,7 +209,7 @@ def _row(point, status, summary, maneuver):
            "speed_mph": finite(field("maneuver.speed_mph"))}
     if maneuver == "lane_change":
         row["transition_m"] = finite(field("maneuver.transition_m"))
-        row["path"] = "0.15g" if row["transition_m"] == 0.0 else "0.4Hz"
+        row["path"] = _path_name(row["transition_m"], row["speed_mph"])
     for key, col in (("peak_roll_deg", "peak_roll_deg"), ("p2p_roll_deg", "p2p_roll_deg"),
                      ("steady_roll_deg", "steady_roll_deg"), ("peak_abs_ltr", "peak_ltr")):
         for u in UNITS:
@@ -512,7 +525,7 @@ def _figures(study, detail, lc_rows, sc_rows, configs, loads, speeds):
         ax.plot(x, y, color=color, lw=1.1, label=f"{config_label(*cfg)}: {what}")
         _arrows(ax, x, y, color)
     _panels(study, detail, FIGURES[4], "Airspring anti-roll moment M_air = sum g (s/2)(F_r - F_l) cos(phi_s) against "
-            "the suspension roll phi_s (seed Fig. 6-12); W = -oint M_air dphi_s, the air's work on the body's roll "
+            "the suspension roll phi_s (seed Fig. 6-12)\nW = -oint M_air dphi_s, the air's work on the body's roll "
             "(> 0: counter-clockwise here)", UNITS, moment, "M_air (kN m)", "suspension roll phi_s (deg)")
 
     def stiffness(ax, d, unit, cfg, color):
@@ -524,7 +537,7 @@ def _figures(study, detail, lc_rows, sc_rows, configs, loads, speeds):
     _panels(study, detail, FIGURES[5], f"Airspring roll stiffness K = M_air / phi_s, |phi_s| > {MIN_ROLL_DEG:g} deg "
             "(seed Fig. 6-13)", UNITS, stiffness, "K (kN m/deg)", "suspension roll phi_s (deg)")
 
-    groups = [(f"{v:g} mph", v, "0.15g") for v in speeds] + [(f"{COMPARE_MPH:g} mph 0.4 Hz", COMPARE_MPH, "0.4Hz")]
+    groups = [(f"{v:g} mph", v, "0.15g") for v in speeds] + [(f"{COMPARE_MPH:g} mph\n0.4 Hz", COMPARE_MPH, "0.4Hz")]
     _bars(study, FIGURES[6], "Single lane change: peak-to-peak roll (seed Fig. 6-14)", lc_rows, "p2p_roll_deg",
           configs, loads, groups, "peak-to-peak roll (deg)")
     _bars(study, FIGURES[7], "Steady cornering: peak roll; steady roll as dots (seed Fig. 6-15)", sc_rows,
