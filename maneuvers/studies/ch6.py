@@ -73,6 +73,7 @@ SEED_SC_PEAK_PCT = -16.5        # seed §6.3: "diminished by as much as 16.5%"
 ABOUT = 0.5                     # "about X %" holds when ours is within +-50 % of X (stated in the claim's text)
 LITTLE = 0.5                    # "little effect": the empty-trailer reduction is below half the full-load one
 CONSIDERABLY = 2.0              # "considerably larger": at least twice
+MATERIAL = 0.01                 # a pressure difference that matters: 1 % of the static airspring pressure
 CHARGED = 0.25                  # "charges the jounce side and purges the rebound side (at the same rate)": the
                                 # jounce side's net inflow is at least a quarter of the rebound side's outflow
 MIN_ROLL_DEG = 0.2              # the secant roll stiffness is drawn only where |phi_s| exceeds this
@@ -251,6 +252,7 @@ def _details(run_dir):
             "axles": axles, "roll_deg": roll, "ay_g": _col(table, f"{u}_ay_g"), "moment_nm": m, "phi_s_rad": phi,
             "work_j": work, "direction": loop_direction(phi, m), "pressure_pa": pres, "flows_kgps": flows,
             "jounce": jounce,
+            "static_pa": float(np.mean([p[0] for p in pres.values()])) - params.p_atm,
             "jounce_peak_pa": max(float(np.max(pres[a, jounce])) for a in axles) - params.p_atm,
             "net_mass_kg": {s: float(np.trapezoid(f, t)) for s, f in flows.items()},
             "peak_flow_kgps": max(float(np.max(np.abs(f))) for f in flows.values()),
@@ -394,13 +396,20 @@ def _claims(lc_rows, sc_rows, detail, loads, sc_speed):
               for k, x in (("BA", lba), ("OE", loe))}
         rms = {(u, k): x["units"][u]["front_rear_dp_rms_pa"] * 1e-3 for u in UNITS
                for k, x in (("BA", lba), ("OE", loe))}
+        static = loe["units"]["trailer"]["static_pa"] * 1e-3
+        holds = fr["trailer", "OE"] >= max(CONSIDERABLY * fr["trailer", "BA"], MATERIAL * static)
         c["ch6.front_rear_equal"] = {
             "value": fr["trailer", "BA"], "unit": "kPa (trailer, max |p_front - p_rear| over the run, BA/BA)",
             "text": (f"lane change {COMPARE_MPH:g} mph full load, front-rear airspring pressure difference (mean of the "
                      "sides), max | rms: " + "; ".join(
                          f"{u} BA/BA {fr[u, 'BA']:.2f} | {rms[u, 'BA']:.2f} kPa, OE/OE {fr[u, 'OE']:.2f} | "
-                         f"{rms[u, 'OE']:.2f} kPa" for u in UNITS) + " (holds: trailer BA below OE)"),
-            "holds": fr["trailer", "BA"] < fr["trailer", "OE"]}
+                         f"{rms[u, 'OE']:.2f} kPa" for u in UNITS)
+                     + f"; the trailer's static pressure {static:.0f} kPa gauge: BA's front and rear are equal, and "
+                     "so are OE's where each side's airsprings share one line in both layouts (holds: the trailer's "
+                     "OE difference "
+                     f"at least {CONSIDERABLY:g} x BA's and above {MATERIAL:.0%} of the static pressure, i.e. OE "
+                     "'considerably more disorganized')"),
+            "holds": bool(holds)}
         parts = [f"{u}: BA/BA W = {lba['units'][u]['work_j']:+.1f} J ({lba['units'][u]['direction']}), OE/OE "
                  f"W = {loe['units'][u]['work_j']:+.1f} J ({loe['units'][u]['direction']})" for u in UNITS]
         c["ch6.antiroll_loop"] = {
