@@ -405,7 +405,7 @@ def _claims(lc_rows, sc_rows, detail, loads, sc_speed):
                          f"{u} BA/BA {fr[u, 'BA']:.2f} | {rms[u, 'BA']:.2f} kPa, OE/OE {fr[u, 'OE']:.2f} | "
                          f"{rms[u, 'OE']:.2f} kPa" for u in UNITS)
                      + f"; the trailer's static pressure {static:.0f} kPa gauge: BA's front and rear are equal, and "
-                     "so are OE's where each side's airsprings share one line in both layouts (holds: the trailer's "
+                     "so are OE's: in both layouts each side's front and rear airsprings are joined by pipe (holds: the trailer's "
                      "OE difference "
                      f"at least {CONSIDERABLY:g} x BA's and above {MATERIAL:.0%} of the static pressure, i.e. OE "
                      "'considerably more disorganized')"),
