@@ -116,8 +116,8 @@ def test_quick_study_files_columns_and_rows_from_the_runs(tmp_path):
         assert set(c) == {"value", "unit", "text", "holds"} and c["holds"] in (True, False, None)
     # the lane-change claim is the CSV's own numbers: BA/BA vs OE/OE p2p, mean of the units, 0.15-g path
     pick = {(r["tractor_suspension"], r["path"]): r for r in lc}
-    pct = [100 * (float(pick["balanced", "0.15g"][f"p2p_roll_deg_{u}"]) / float(pick["oe", "0.15g"][f"p2p_roll_deg_{u}"])
-                  - 1) for u in ("tractor", "trailer")]
+    ba, oe = pick["balanced", "0.15g"], pick["oe", "0.15g"]
+    pct = [100 * (float(ba[f"p2p_roll_deg_{u}"]) / float(oe[f"p2p_roll_deg_{u}"]) - 1) for u in ("tractor", "trailer")]
     assert claims["ch6.lc_p2p"]["value"] == pytest.approx(sum(pct) / 2, rel=1e-12)
     # one load only: the ranking and the empty-trailer claim cannot be decided
     assert claims["ch6.ranking"]["holds"] is None and claims["ch6.empty_little_effect"]["holds"] is None

@@ -392,23 +392,21 @@ def _claims(lc_rows, sc_rows, detail, loads, sc_speed):
     lane = detail["lane_change"]
     lba, loe = lane.get(CONFIGS[-1]), lane.get(CONFIGS[0])
     if lba and loe:
-        fr = {(u, k): x["units"][u]["front_rear_dp_max_pa"] * 1e-3 for u in UNITS
-              for k, x in (("BA", lba), ("OE", loe))}
-        rms = {(u, k): x["units"][u]["front_rear_dp_rms_pa"] * 1e-3 for u in UNITS
-               for k, x in (("BA", lba), ("OE", loe))}
+        pair = (("BA", lba), ("OE", loe))
+        fr = {(u, k): x["units"][u]["front_rear_dp_max_pa"] * 1e-3 for u in UNITS for k, x in pair}
+        rms = {(u, k): x["units"][u]["front_rear_dp_rms_pa"] * 1e-3 for u in UNITS for k, x in pair}
         static = loe["units"]["trailer"]["static_pa"] * 1e-3
         holds = fr["trailer", "OE"] >= max(CONSIDERABLY * fr["trailer", "BA"], MATERIAL * static)
         c["ch6.front_rear_equal"] = {
             "value": fr["trailer", "BA"], "unit": "kPa (trailer, max |p_front - p_rear| over the run, BA/BA)",
-            "text": (f"lane change {COMPARE_MPH:g} mph full load, front-rear airspring pressure difference (mean of the "
-                     "sides), max | rms: " + "; ".join(
+            "text": (f"lane change {COMPARE_MPH:g} mph full load, front-rear airspring pressure difference (mean of "
+                     "the sides), max | rms: " + "; ".join(
                          f"{u} BA/BA {fr[u, 'BA']:.2f} | {rms[u, 'BA']:.2f} kPa, OE/OE {fr[u, 'OE']:.2f} | "
                          f"{rms[u, 'OE']:.2f} kPa" for u in UNITS)
                      + f"; the trailer's static pressure {static:.0f} kPa gauge: BA's front and rear are equal, and "
-                     "so are OE's: in both layouts each side's front and rear airsprings are joined by pipe (holds: the trailer's "
-                     "OE difference "
-                     f"at least {CONSIDERABLY:g} x BA's and above {MATERIAL:.0%} of the static pressure, i.e. OE "
-                     "'considerably more disorganized')"),
+                     "so are OE's: in both layouts each side's front and rear airsprings are joined by pipe (holds: "
+                     f"the trailer's OE difference at least {CONSIDERABLY:g} x BA's and above {MATERIAL:.0%} of the "
+                     "static pressure, i.e. OE 'considerably more disorganized')"),
             "holds": bool(holds)}
         parts = [f"{u}: BA/BA W = {lba['units'][u]['work_j']:+.1f} J ({lba['units'][u]['direction']}), OE/OE "
                  f"W = {loe['units'][u]['work_j']:+.1f} J ({loe['units'][u]['direction']})" for u in UNITS]
