@@ -340,7 +340,7 @@ def _claims(lc_rows, sc_rows, detail, loads, sc_speed):
                 decided += 1
                 matches += tuple(r) == SEED_RANKING
     c["ch6.ranking"] = {
-        "value": matches if decided else None, "unit": f"of {decided} half/full-load cases ranked as the seed",
+        "value": matches if decided else None, "unit": f"of {decided} half/full-load cases (cornering peak roll, lane-change p2p)",
         "text": ("best to worst by the mean of both units: " + "; ".join(ranks)
                  + f"; seed: {', '.join(SEED_RANKING)}"),
         "holds": (matches == decided == 4) if decided == 4 else None}
@@ -445,8 +445,8 @@ def _meta(study, claims, lc_rows, sc_rows):
     st = _reduction(sc_rows, "steady_roll_deg", "full", sc_rows[0]["speed_mph"])
     study.meta["headline"] = (f"BA/BA vs OE/OE full load: lane-change {COMPARE_MPH:g} mph p2p roll {_fmt_pct(lc)} "
                               f"on the 0.15-g path ({_fmt_pct(iso)} on the 0.4-Hz one); "
-                              f"cornering peak roll {_fmt_pct(pk)}, steady {_fmt_pct(st)}; ranking matches the "
-                              f"seed in {claims['ch6.ranking']['value']} {claims['ch6.ranking']['unit']}")
+                              f"cornering peak roll {_fmt_pct(pk)}, steady {_fmt_pct(st)}; ranking equal to the "
+                              f"seed's in {claims['ch6.ranking']['value']} {claims['ch6.ranking']['unit']}")
     study.meta["comparison"] = ("BA/BA vs OE/OE at full load; lane change at 35 mph on the 0.15-g path "
                                 "(transition_m = 0) as the primary, the 0.4-Hz full-lane path (transition = speed / "
                                 "0.4 Hz) beside it; steady cornering at 28 mph, R = 262.5 ft")
