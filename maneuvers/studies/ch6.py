@@ -574,6 +574,7 @@ def _bars(study, name, title, rows, metric, configs, loads, groups, ylabel, dots
             ax.set_title(f"{unit}, {load}", fontsize=9)
             ax.set_ylabel(ylabel)
             ax.grid(True, axis="y", alpha=0.3)
-    axes[0, 0].legend(fontsize=7)
+    fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="upper center", ncol=len(configs), fontsize=8,
+               bbox_to_anchor=(0.5, 0.965))
     fig.suptitle(title, fontsize=10)
     study.save_figure(fig, name)
