@@ -24,6 +24,7 @@ LABEL = {"oe": "OE", "balanced": "BA"}
 LOADS = ("empty", "half", "full")
 UNITS_ = ("tractor", "trailer")
 DEG = math.pi / 180.0
+WIDE = 24               # a CSV wider than this is shown without its raw OE/BA columns
 # the parameters that decide the BA-vs-OE answer, shown with their sources and bands
 KEY_PARAMETERS = (("steer_suspension", "aux_roll_stiffness_nm_per_rad"),
                   ("drive_suspension", "aux_roll_stiffness_nm_per_rad"),
@@ -258,5 +259,11 @@ def _study_body(name, d):
         if rows and ("time_s" in rows[0] or len(rows) > 80):     # time series and records: shown as figures
             lines.append(f"`{csv_path.name}`: {len(rows)} rows (see the figures).")
             continue
-        lines += [f"`{csv_path.name}`:", "", csv_table(csv_path), ""]
+        columns = list(rows[0]) if rows else []
+        rename = {}
+        if len(columns) > WIDE:     # a wide table: the set-up columns and the changes, not each raw value
+            columns = [c for c in columns if not c.endswith(("_oe", "_ba", "_nm_per_rad"))]
+            rename = {c: c.replace("_reduction_pct", " (%)") for c in columns}
+        lines += [f"`{csv_path.name}`" + (" (changes BA vs OE; the raw values are in the file)" if rename else "")
+                  + ":", "", csv_table(csv_path, columns, rename), ""]
     return lines

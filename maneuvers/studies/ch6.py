@@ -80,6 +80,9 @@ MIN_ROLL_DEG = 0.2              # the secant roll stiffness is drawn only where 
 # the quick set-up: shorter straights before the maneuver and shorter runs (the lane change ends 5.3 s in)
 QUICK_LANE_CHANGE = {"maneuver.lead_in_m": 20.0, "maneuver.duration_s": 6.5}
 QUICK_CORNERING = {"maneuver.straight_ft": 50.0, "maneuver.duration_s": 6.0}
+# traces at 25 Hz: recording a sample from Python costs as much as the 10 ms of simulation between two samples at
+# 100 Hz, so 25 Hz halves a run's time; the metrics move by < 1e-3 deg (the roll's content is below 2 Hz)
+TRACE = {"output.trace_hz": 25.0}
 
 LC_COLUMNS = ("tractor_suspension", "trailer_suspension", "load", "speed_mph", "path", "transition_m",
               "peak_roll_deg_tractor", "peak_roll_deg_trailer", "p2p_roll_deg_tractor", "p2p_roll_deg_trailer",
@@ -157,8 +160,8 @@ def run(study):
     configs = (CONFIGS[0], CONFIGS[-1]) if quick else CONFIGS
     loads = ("full",) if quick else LOADS
     speeds = (COMPARE_MPH,) if quick else SPEEDS_MPH
-    lc_fixed = QUICK_LANE_CHANGE if quick else {}
-    sc_fixed = QUICK_CORNERING if quick else {}
+    lc_fixed = {**TRACE, **(QUICK_LANE_CHANGE if quick else {})}
+    sc_fixed = {**TRACE, **(QUICK_CORNERING if quick else {})}
 
     def point(cfg, load, **more):
         return {"vehicle.tractor_suspension": cfg[0], "vehicle.trailer_suspension": cfg[1], "vehicle.load": load,

@@ -132,8 +132,8 @@ def peak(x):
 
 
 def reduction(oe, ba):
-    """100 (OE - BA) / OE, %."""
-    return 100.0 * (oe - ba) / oe
+    """Change of balanced against OE, 100 (BA - OE) / OE, % (negative: balanced lower; the report's convention)."""
+    return 100.0 * (ba - oe) / oe
 
 
 def side_difference(res):
@@ -213,12 +213,12 @@ def claims(errors, corner, sturn, t_on, t_off):
     for cid, key, word in (("ch5.less_roll", "roll_rad", "roll"), ("ch5.less_pitch", "pitch_rad", "pitch")):
         pk = {m: {k: peak(runs[k][key]) for k in LAYOUTS} for m, runs in (("corner", corner), ("sturn", sturn))}
         red = {m: reduction(pk[m]["oe"], pk[m]["balanced"]) for m in pk}
-        out[cid] = {"value": red["corner"], "unit": "% less than OE (cornering peak)",
+        out[cid] = {"value": red["corner"], "unit": "% change against OE (cornering peak)",
                     "text": (f"peak {word}, cornering: balanced {np.degrees(pk['corner']['balanced']):.3f} deg vs OE "
                              f"{np.degrees(pk['corner']['oe']):.3f} deg ({red['corner']:+.1f} %); S-turn: balanced "
                              f"{np.degrees(pk['sturn']['balanced']):.3f} deg vs OE {np.degrees(pk['sturn']['oe']):.3f} "
                              f"deg ({red['sturn']:+.1f} %)"),
-                    "holds": bool(red["corner"] > 0.0 and red["sturn"] > 0.0)}
+                    "holds": bool(red["corner"] < 0.0 and red["sturn"] < 0.0)}
     band = SETTLING_BAND * peak(oe["roll_rad"])
     ts = {k: settling_time(corner[k], t_off, band) for k in LAYOUTS}
     end = corner["oe"]["time_s"][-1] - t_off
