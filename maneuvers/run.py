@@ -9,6 +9,10 @@ conventions and channel list), poses.parquet (MuJoCo qpos at every trace sample,
 entry: enough to redraw the 3-D vehicle), summary.json, scenario.toml (the resolved scenario; re-running it
 reproduces the trace bit for bit), parameters.json (the full parameter set with units, ranges and sources).
 Sign conventions (ISO 8855): channels.CONVENTIONS.
+
+Tilt-table and ramp-steer runs end at the sample where the trailer's wheels of one side have all lifted (|LTR of
+the trailer| >= LIFT_OFF_LTR); the summary's lift_off gives each unit's first such sample (time, table tilt
+tan theta, steer), and a tilt-table run's static_rollover_threshold the first unit to lift and its tilt.
 """
 import json
 import math
@@ -24,12 +28,13 @@ from semiroll.vehicle.sim import VehicleSim
 
 from . import channels as CH
 from .mujoco_warnings import segment_warning, silence_log
-from .scenario import dumps, scenario_failure, scenario_parameters, scenario_path
+from .scenario import dumps, scenario_failure, scenario_parameters, scenario_path, scenario_steer_ramp
 from .store import check_out_dir, commit_run, write_parquet
 
 ROLLOVER_DEG = 20.0       # a unit rolled beyond this has rolled over: the run stops
 SPIN_UP_MARGIN = (2.0, 5.0)   # a wheel whose rim speed exceeds 2 x the vehicle speed + 5 m/s is spinning up
 LIFT_OFF_LTR = 0.999      # |LTR| at which a unit's wheels on one side have all lifted (tilt-table end point)
+LIFT_OFF_KINDS = ("tilt_table", "ramp_steer")   # maneuvers that end when the trailer's wheels of one side lift
 
 
 def tilt_gravity(tan_theta):
@@ -43,7 +48,8 @@ def build(sc):
     v = sc["vehicle"]
     speed, path = scenario_path(sc)
     sim = VehicleSim(tractor_suspension=v["tractor_suspension"], trailer_suspension=v["trailer_suspension"],
-                     failure=scenario_failure(sc), path=path, speed=speed, parameters=scenario_parameters(sc))
+                     failure=scenario_failure(sc), path=path, speed=speed, parameters=scenario_parameters(sc),
+                     steer_ramp=scenario_steer_ramp(sc))
     sim.set_speed(speed)
     return sim, path, speed
 
@@ -112,7 +118,9 @@ def simulate(sc, progress=True):
     rec = np.full((n_samples + 1, len(channels)), np.nan)
     filled = set(range(len(channels))) - ({at[c.name] for c in CH.select(channels, "valve_flow")} - set(i_valve))
     tilt = sc["maneuver"]["kind"] == "tilt_table"
+    to_lift_off = sc["maneuver"]["kind"] in LIFT_OFF_KINDS
     srt = None
+    lift_off = {}           # unit -> its first sample with |LTR| >= LIFT_OFF_LTR
     min_tire = math.inf
     qpos = np.empty((n_samples + 1, m.nq))
     vel6 = np.zeros(6)
@@ -178,10 +186,16 @@ def simulate(sc, progress=True):
         if bar is not None:
             bar.update(1)
         ltr = {u: row[i] for u, i in ltr_i.items()}
-        if tilt and max(abs(ltr["tractor"]), abs(ltr["trailer"])) >= LIFT_OFF_LTR:
+        if tilt and srt is None and max(abs(ltr["tractor"]), abs(ltr["trailer"])) >= LIFT_OFF_LTR:
             srt = {"ay_g": float(row[at["tilt_ay_g"]]),
                    "unit": "trailer" if abs(ltr["trailer"]) >= abs(ltr["tractor"]) else "tractor", "time_s": d.time}
-            break
+        if to_lift_off:
+            for u in units:
+                if u not in lift_off and abs(ltr[u]) >= LIFT_OFF_LTR:
+                    lift_off[u] = {"time_s": d.time, "tilt_ay_g": float(row[at["tilt_ay_g"]]),
+                                   "steer_deg": float(row[at["steer_deg"]])}
+            if "trailer" in lift_off:
+                break
         if abs(row[roll_i["tractor"]]) > ROLLOVER_DEG or abs(row[roll_i["trailer"]]) > ROLLOVER_DEG:
             status = f"rollover at t = {d.time:.3f} s"
             break
@@ -201,6 +215,8 @@ def simulate(sc, progress=True):
         summary["min_tire_load_n"] = min_tire
     if tilt:
         summary["static_rollover_threshold"] = srt     # None: no unit lifted its wheels within duration_s
+    if to_lift_off:     # each unit's first sample with all wheels of one side lifted (the run ends at the trailer's)
+        summary["lift_off"] = {u: lift_off.get(u) for u in units}
     poses = {"time_s": trace["time_s"]}
     poses.update({f"qpos_{i}": qpos[:n, i] for i in range(m.nq)})
     return RunResult(sc, CH.to_table(channels, trace), CH.to_table(pose_channels(m.nq), poses), summary)

@@ -2,10 +2,15 @@
 
     [vehicle]   tractor_suspension = "oe" | "balanced";  trailer_suspension = "oe" | "balanced"
                 load = "empty" | "half" | "full"  (or payload_kg = number);  payload_offset_m (+ = left)
-    [maneuver]  kind = "lane_change" | "steady_cornering" | "tilt_table";  speed_mph;  duration_s
-                lane_change: offset_m (3.66), transition_m (0 = the length giving 0.15 g, paths.py), lead_in_m
+    [maneuver]  kind = "lane_change" | "steady_cornering" | "tilt_table" | "ramp_steer";  speed_mph;  duration_s
+                lane_change: offset_m (3.66), transition_m (0 = the length giving 0.15 g, paths.py), lead_in_m;
+                frequency_hz (0 = off; > 0: the transition lasts one period, L = v / f, ISO 14791) and peak_ay_g
+                (0 = off; > 0: the offset, or with frequency_hz the offset Y = a / (2 pi f^2), gives this path peak;
+                offset_m then gives only the direction)
                 steady_cornering: radius_ft, straight_ft, direction = "left" | "right", clothoid_m
                 tilt_table: tilt_rate_g_per_s (tan of the tilt angle per second; the vehicle stands still)
+                ramp_steer: steer_rate_deg_per_s (road-wheel angle rate, open loop, + = left), after a straight
+                lead_in_m at speed_mph (the speed controller holds the speed)
     [failure]   kind = "none" | "blocked_valve" | "bent_rod" | "leak";  unit = "tractor" | "trailer";
                 side = "left" | "right";  where = node name for a leak ("" = the side's front airspring);
                 size: bent_rod: rod shortening, m, [0, 0.0762] (the valve reads extension; 0 = the seed's
@@ -39,10 +44,10 @@ import numpy as np
 
 from semiroll.parameters import ParameterError, resolve_path
 from semiroll.pneumatics.layout import BORE, Failures, unit_layout
-from semiroll.pneumatics.units import FT, IN, MPH
+from semiroll.pneumatics.units import FT, G0, IN, MPH
 from semiroll.vehicle.parameters import SCENARIO_PARTS, Parameters
 
-from .paths import lane_change, steady_cornering
+from .paths import lane_change, lane_change_length, steady_cornering
 
 DEFAULT_PARAMETERS = Parameters()                 # the shipped parameter set (parameters/*.toml)
 STEP_HZ = 1000            # simulation step rate, 1/s: vehicle/model.py's option.timestep = 1 ms (test_scenario_errors)
@@ -57,7 +62,7 @@ CHOICES = {
     "vehicle.tractor_suspension": ("oe", "balanced"),
     "vehicle.trailer_suspension": ("oe", "balanced"),
     "vehicle.load": ("empty", "half", "full", "custom"),
-    "maneuver.kind": ("lane_change", "steady_cornering", "tilt_table"),
+    "maneuver.kind": ("lane_change", "steady_cornering", "tilt_table", "ramp_steer"),
     "maneuver.direction": ("left", "right"),
     "failure.kind": ("none", "blocked_valve", "bent_rod", "leak"),
     "failure.unit": ("tractor", "trailer"),
@@ -73,7 +78,9 @@ SCHEMA = {
                  "lead_in_m": (60.0, (10.0, 2000.0)),
                  "radius_ft": (262.5, (50.0, 5000.0)), "straight_ft": (200.0, (0.0, 10000.0)),
                  "direction": ("left", None), "clothoid_m": (0.0, (0.0, 500.0)),
-                 "tilt_rate_g_per_s": (0.01, (1e-4, 0.1))},
+                 "tilt_rate_g_per_s": (0.01, (1e-4, 0.1)),
+                 "frequency_hz": (0.0, (0.0, 2.0)), "peak_ay_g": (0.0, (0.0, 0.6)),
+                 "steer_rate_deg_per_s": (0.2, (0.01, 10.0))},
     "failure": {"kind": ("none", None), "unit": ("tractor", None), "side": ("right", None), "where": ("", None),
                 "size": (0.0, (0.0, BENT_ROD_MAX))},   # the bent rod's range; a leak's is smaller
     "output": {"trace_hz": (100.0, (10.0, 1000.0))},
@@ -218,6 +225,7 @@ def resolve(data=None, overrides=(), what="the scenario"):
            for section, fields in SCHEMA.items()}
     _check_payload(out["vehicle"], data.get("vehicle", {}))
     _check_trace_rate(out["output"]["trace_hz"])
+    _check_lane_change(out["maneuver"], data.get("maneuver", {}))
     _check_failure(out, data.get("failure", {}))
     parts = {section: data[section] for section in SCENARIO_PARTS if section in data}
     out.update(parts)
@@ -235,6 +243,31 @@ def _check_payload(v, given):
         v["load"] = "custom"
     elif v["load"] == "custom":
         raise ScenarioError("vehicle.load = 'custom' needs vehicle.payload_kg (kg, 0..30000)")
+
+
+def _check_lane_change(mv, given):
+    if mv["frequency_hz"] > 0.0 and mv["transition_m"] > 0.0:
+        raise ScenarioError(f"maneuver.frequency_hz = {fmt(mv['frequency_hz'])} and maneuver.transition_m = "
+                            f"{fmt(mv['transition_m'])} both set the lane change's length: give one")
+    if (mv["frequency_hz"] > 0.0 or mv["peak_ay_g"] > 0.0) and mv["offset_m"] == 0.0:
+        raise ScenarioError("maneuver.offset_m = 0 gives no lane change to scale: with frequency_hz or peak_ay_g "
+                            "its sign gives the direction (+ = left)")
+
+
+def lane_change_geometry(mv, speed):
+    """(offset m, transition length m or None for the 0.15-g default) of a resolved [maneuver] at `speed` (m/s):
+    frequency_hz f sets L = v / f; peak_ay_g a sets the offset Y = a L^2 / (2 pi v^2) (= a / (2 pi f^2) with
+    f), or, without f, L = v sqrt(2 pi |Y| / a) (paths.py: the one-period-sine path peaks at 2 pi Y v^2 / L^2)."""
+    offset, f, a = mv["offset_m"], mv["frequency_hz"], mv["peak_ay_g"] * G0
+    length = mv["transition_m"] or None
+    if f > 0.0:
+        length = speed / f
+    if a > 0.0:
+        if length is None:
+            length = lane_change_length(speed, offset, a)
+        else:
+            offset = math.copysign(a * length ** 2 / (2 * math.pi * speed ** 2), offset)
+    return offset, length
 
 
 def _check_trace_rate(hz):
@@ -366,20 +399,31 @@ def scenario_parameters(sc):
         raise ScenarioError(str(e)) from None
 
 
+def scenario_steer_ramp(sc):
+    """(rate rad/s, start s) of a ramp-steer scenario's open-loop road-wheel steer, None for the other kinds."""
+    mv = sc["maneuver"]
+    if mv["kind"] != "ramp_steer":
+        return None
+    return math.radians(mv["steer_rate_deg_per_s"]), mv["lead_in_m"] / (mv["speed_mph"] * MPH)
+
+
 def scenario_vehicle(sc):
     """The Vehicle (parameter set with its payload) of a resolved scenario."""
     return scenario_parameters(sc).vehicle()
 
 
 def scenario_path(sc):
-    """(speed m/s, reference Path) of a resolved scenario; (0, None) on the tilt table (no driver)."""
+    """(speed m/s, reference Path) of a resolved scenario; (0, None) on the tilt table (no driver); a straight path
+    for the ramp steer (the driver holds the speed, the steer is open loop)."""
     mv = sc["maneuver"]
     speed = mv["speed_mph"] * MPH
     if mv["kind"] == "tilt_table":
         return 0.0, None
-    if mv["kind"] == "lane_change":
-        path = lane_change(speed, mv["offset_m"], mv["transition_m"] or None, lead_in=mv["lead_in_m"],
-                           lead_out=speed * mv["duration_s"])
+    if mv["kind"] == "ramp_steer":
+        path = lane_change(speed, 0.0, lead_in=mv["lead_in_m"], lead_out=speed * mv["duration_s"])
+    elif mv["kind"] == "lane_change":
+        offset, length = lane_change_geometry(mv, speed)
+        path = lane_change(speed, offset, length, lead_in=mv["lead_in_m"], lead_out=speed * mv["duration_s"])
     else:
         path = steady_cornering(mv["radius_ft"] * FT, mv["straight_ft"] * FT, mv["direction"], mv["clothoid_m"],
                                 arc_angle=max(2 * np.pi, speed * mv["duration_s"] / (mv["radius_ft"] * FT)))

@@ -17,7 +17,17 @@ parameters/balanced_leveling_valve.toml and parameters/oe_leveling_valve.toml (V
     1.6x the fill area ("dumps air faster").
   * Barksdale 52321 (OE suspension): dead band 0.255 in, symmetric, linear rise to the maximum 2 in past the edge.
 The dead band width is read as the full width of the zero-flow zone (+-half on each side).
+
+Pure transport delay (delay_s, default 0 = no delay): the spool's input is the sensed deflection delay_s earlier,
+    u(t) = x(t - delay) + rod_offset,
+as in "delay" height-control valves (US Army TM 9-2330-373-14&P: "a five-second time delay is built into the
+height control valve"; non-delay valves have none). The past inputs live in a ring buffer of (time, x) samples
+in the network state (delay_capacity slots, at most one sample per DELAY_SAMPLE_DT; delayed_input interpolates
+linearly between them, exactly at a stored sample when t - delay falls on one). Before the first stored time the
+valve sees the initial deflection (the network starts at rest). Delay 0 keeps the undelayed arithmetic exactly.
 """
+import math
+
 from dataclasses import dataclass
 
 import numba as nb
@@ -27,6 +37,12 @@ from semiroll.parameters import load
 
 from .jit import kernel
 from .validate import require_choice, require_positive, require_range
+
+
+DELAY_MAX = 10.0            # s, the delay's valid range [0, DELAY_MAX] (the parameter files' range)
+DELAY_SAMPLE_DT = 1e-3      # s, at most one stored sample per this interval (the vehicle's 1-ms step: every step)
+DELAY_TIME_EPS = 1e-9       # s, t - delay within this of a stored sample's time takes that sample exactly (the
+#                             times are sums of steps: 0.001 * 3000 and 3.0 differ in the last bits)
 
 
 @dataclass(frozen=True)
@@ -39,6 +55,7 @@ class ValveType:
     omega: float            # rad/s, eq. 47 natural frequency
     zeta: float             # -, eq. 47 damping ratio
     gain: float = 1.0       # -, eq. 47 gain k
+    delay: float = 0.0      # s, pure transport delay of the sensed deflection (0 = none)
 
     def __post_init__(self):
         x = np.asarray(self.table_x, float)
@@ -57,6 +74,7 @@ class ValveType:
         require_positive(f"valve[{self.name}].omega", self.omega, "rad/s")
         require_range(f"valve[{self.name}].zeta", self.zeta, 0.05, 10.0)
         require_positive(f"valve[{self.name}].gain", self.gain)
+        require_range(f"valve[{self.name}].delay", self.delay, 0.0, DELAY_MAX, "s")
 
     def table(self):
         """(3, n) float array: x, fill area, exhaust area."""
@@ -98,11 +116,12 @@ class ValveShape:
     omega: float                # rad/s
     zeta: float                 # -
     gain: float                 # -
+    delay: float                # s, pure transport delay of the sensed deflection
 
     def valve_type(self):
         x, fill, exhaust = shaped_table(self.dead_band, self.fill_max, self.exhaust_max, self.shape, self.fill_scale,
                                         self.exhaust_scale, self.table_half_width, self.table_points)
-        return ValveType(self.name, x, fill, exhaust, self.dead_band, self.omega, self.zeta, self.gain)
+        return ValveType(self.name, x, fill, exhaust, self.dead_band, self.omega, self.zeta, self.gain, self.delay)
 
 
 BALANCED_VALVE = load(ValveShape, "balanced_leveling_valve")     # Hadley 500 series
@@ -131,3 +150,59 @@ def table_lookup_flat(t, o, n, row, y):
 def table_lookup(tab, row, y):
     """table_lookup_flat on a (3, n) table (ValveType.table())."""
     return table_lookup_flat(tab.ravel(), 0, tab.shape[1], row, y)
+
+
+def delay_capacity(delay):
+    """Ring-buffer slots a valve of pure delay `delay` (s) needs: every sample newer than t - delay (at most one
+    per DELAY_SAMPLE_DT) plus the one just before it; 0 for no delay."""
+    return 0 if delay <= 0.0 else int(math.ceil(delay / DELAY_SAMPLE_DT * (1.0 + 1e-6))) + 3
+
+
+@kernel
+def delayed_input(st, o, cap, po, t_now, x_now, delay):
+    """x(t_now - delay) from the ring of (time, x) samples stored at st[o:o + 2 cap] (newest slot st[po], count
+    st[po + 1]) and the current sample (t_now, x_now): linear interpolation, the oldest sample before its time."""
+    head = int(st[po])
+    count = int(st[po + 1])
+    if count == 0:
+        return x_now
+    tau = t_now - delay
+    first = (head - count + 1 + cap) % cap
+    if tau <= st[o + 2 * first] + DELAY_TIME_EPS:
+        return st[o + 2 * first + 1]
+    lo = 0                     # logical index (0 = oldest): last sample with time <= tau (+ eps)
+    hi = count
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if st[o + 2 * ((first + mid) % cap)] <= tau + DELAY_TIME_EPS:
+            lo = mid
+        else:
+            hi = mid
+    k = (first + lo) % cap
+    t0 = st[o + 2 * k]
+    x0 = st[o + 2 * k + 1]
+    if tau - t0 <= DELAY_TIME_EPS:
+        return x0
+    if lo == count - 1:
+        t1 = t_now
+        x1 = x_now
+    else:
+        k1 = (first + lo + 1) % cap
+        t1 = st[o + 2 * k1]
+        x1 = st[o + 2 * k1 + 1]
+    return x0 + (tau - t0) / (t1 - t0) * (x1 - x0)
+
+
+@kernel
+def push_sample(st, o, cap, po, t, x):
+    """Store sample (t, x) in the ring (overwriting the oldest), unless the newest is less than DELAY_SAMPLE_DT
+    older."""
+    head = int(st[po])
+    count = int(st[po + 1])
+    if count > 0 and t - st[o + 2 * head] < DELAY_SAMPLE_DT * (1.0 - 1e-6):
+        return
+    head = (head + 1) % cap if count > 0 else 0
+    st[o + 2 * head] = t
+    st[o + 2 * head + 1] = x
+    st[po] = head
+    st[po + 1] = min(count + 1, cap)

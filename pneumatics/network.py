@@ -14,6 +14,7 @@ import numpy as np
 
 from . import solver as S
 from .gas import Gas
+from .leveling_valve import delay_capacity
 from .layout import (
     ORIFICE_LAWS,
     CheckValve,
@@ -154,7 +155,8 @@ class Network:
             hold.append((1 if t.bump_height >= t.h_min else 0) | (2 if t.rebound_height <= t.h_max else 0))
         vpar = []
         for v in valves:
-            vpar += [v.type.omega, v.type.zeta, v.type.gain, v.rod_offset]
+            vpar += [v.type.omega, v.type.zeta, v.type.gain, v.rod_offset, v.type.delay]
+        ring_n = [delay_capacity(v.type.delay) for v in valves]      # the delay's ring buffer per valve
         field_data = {
             "sizes": [nn, nb, nbr, ns, nv, nc, len(sources)],
             "node_local": node_local,
@@ -164,6 +166,7 @@ class Network:
             "spr_node": [names.index(s.name) for s in lay.airsprings], "spr_hold": hold,
             "vlv_tab_off": tab_off, "vlv_tab_n": [t.shape[1] for t in tabs],
             "vlv_blocked": [1 if v.blocked else 0 for v in valves],
+            "vlv_ring_off": ptr(ring_n, lambda n: n)[:-1], "vlv_ring_n": ring_n,
             "comp_node_ptr": ptr(comp_nodes), "comp_nodes": sum(comp_nodes, []),
             "comp_br_ptr": ptr(comp_brs), "comp_brs": sum(comp_brs, []),
             "comp_lu_ptr": ptr(comp_nodes, lambda c: (2 * len(c)) ** 2),
@@ -179,6 +182,7 @@ class Network:
         lengths = {
             "clock": S.N_CLOCK, "m": nn, "U": nn, "m1": nn, "U1": nn, "bnd_p": nb, "bnd_T": nb,
             "src_mdot": len(sources), "h_in": ns, "hd_in": ns, "x_in": nv, "spool": 4 * nv, "vlv_state": 2 * nv,
+            "vlv_ring": 2 * sum(ring_n), "vlv_ring_pos": 2 * nv, "x_delayed": nv,
             "br_mdot": nbr, "br_cum": nbr, "jac_c": nc, "lu": int(field_data["comp_lu_ptr"][-1]), "piv": 2 * nn, "jref": 2 * nn, "m2": nn, "U2": nn, "vol2": nn,
             "node_p": nn, "node_T": nn, "node_V": nn, "node_dV": nn, "br_aeff": nbr, "dfl": nbr,
             "x": 2 * maxc, "xt": 2 * maxc, "cvec": 2 * maxc, "xref": 2 * maxc, "f": 2 * maxc, "r": 2 * maxc,
@@ -274,6 +278,10 @@ class Network:
             par = v.vlv_par[S.N_VPAR * j:S.N_VPAR * (j + 1)]
             y = par[S.V_GAIN] * (x[j] + par[S.V_OFFSET])
             v.spool[4 * j:4 * j + 4] = [y, 0.0, y, 0.0]
+            if v.vlv_ring_n[j]:     # the delay's history: at rest at x since before t = 0
+                o = 2 * v.vlv_ring_off[j]
+                v.vlv_ring[o:o + 2] = [0.0, x[j]]
+                v.vlv_ring_pos[2 * j:2 * j + 2] = [0.0, 1.0]
         v.vlv_state[:] = 0.0
         S.update_areas(*self.arrays)
         v.br_mdot[:] = 0.0

@@ -37,7 +37,7 @@ from .airspring import NCOEF, area_flat, dvolume_dh_flat, end_stop_force, volume
 from .check_valve import opening_fraction
 from .gas import viscosity
 from .jit import kernel
-from .leveling_valve import table_lookup_flat
+from .leveling_valve import delayed_input, push_sample, table_lookup_flat
 from .orifice import orifice_mdot
 from .pipe import pipe_flow
 
@@ -66,7 +66,7 @@ FIELDS = (
     ("sizes", "i"), ("node_local", "i"),
     ("br_kind", "i"), ("br_a", "i"), ("br_b", "i"), ("br_mode", "i"), ("br_valve", "i"), ("br_src", "i"),
     ("spr_node", "i"), ("spr_hold", "i"), ("vlv_tab_off", "i"), ("vlv_tab_n", "i"), ("vlv_blocked", "i"),
-    ("comp_node_ptr", "i"), ("comp_nodes", "i"), ("comp_br_ptr", "i"), ("comp_brs", "i"), ("comp_lu_ptr", "i"),
+    ("vlv_ring_off", "i"), ("vlv_ring_n", "i"), ("comp_node_ptr", "i"), ("comp_nodes", "i"), ("comp_br_ptr", "i"), ("comp_brs", "i"), ("comp_lu_ptr", "i"),
     ("gas", "f"), ("node_V0", "f"), ("node_kS", "f"),
     ("br_area", "f"), ("br_coef", "f"), ("br_reg", "f"), ("br_D", "f"), ("br_L", "f"), ("br_rr", "f"),
     ("br_crack", "f"), ("br_open", "f"), ("br_tc", "f"),
@@ -74,10 +74,10 @@ FIELDS = (
     ("clock", "s"), ("m", "s"), ("U", "s"), ("m1", "s"), ("U1", "s"), ("vol", "s"), ("vol1", "s"),
     ("bnd_p", "s"), ("bnd_T", "s"), ("src_mdot", "s"), ("h_in", "s"), ("hd_in", "s"), ("x_in", "s"),
     ("spool", "s"), ("vlv_state", "s"), ("br_mdot", "s"), ("br_cum", "s"), ("jac_c", "s"), ("lu", "s"),
-    ("piv", "s"), ("jref", "s"), ("m2", "s"), ("U2", "s"), ("vol2", "s"),
+    ("piv", "s"), ("jref", "s"), ("m2", "s"), ("U2", "s"), ("vol2", "s"), ("vlv_ring", "s"), ("vlv_ring_pos", "s"),
     ("node_p", "w"), ("node_T", "w"), ("node_V", "w"), ("node_dV", "w"), ("br_aeff", "w"), ("dfl", "w"),
     ("x", "w"), ("xt", "w"), ("cvec", "w"), ("xref", "w"), ("f", "w"), ("r", "w"), ("stp", "w"),
-    ("sub_h", "w"), ("sub_hd", "w"), ("sub_x", "w"), ("backup", "w"),
+    ("sub_h", "w"), ("sub_hd", "w"), ("sub_x", "w"), ("x_delayed", "w"), ("backup", "w"),
 )
 FIELD_NAMES = tuple(f for f, _ in FIELDS)
 # the fields a substep changes, saved at the start of a step and restored if it fails (all in st)
@@ -86,12 +86,12 @@ BACKUP_FIELDS = ("m", "U", "m1", "U1", "m2", "U2", "vol", "vol1", "vol2", "spool
 
 # field slots (position in FIELDS), as plain module constants for the kernels
 (K_SIZES, K_NODE_LOCAL, K_BR_KIND, K_BR_A, K_BR_B, K_BR_MODE, K_BR_VALVE, K_BR_SRC, K_SPR_NODE,
- K_SPR_HOLD, K_VLV_TAB_OFF, K_VLV_TAB_N, K_VLV_BLOCKED, K_COMP_NODE_PTR, K_COMP_NODES, K_COMP_BR_PTR, K_COMP_BRS,
+ K_SPR_HOLD, K_VLV_TAB_OFF, K_VLV_TAB_N, K_VLV_BLOCKED, K_VLV_RING_OFF, K_VLV_RING_N, K_COMP_NODE_PTR, K_COMP_NODES, K_COMP_BR_PTR, K_COMP_BRS,
  K_COMP_LU_PTR, K_GAS, K_NODE_V0, K_NODE_KS, K_BR_AREA, K_BR_COEF, K_BR_REG, K_BR_D, K_BR_L, K_BR_RR, K_BR_CRACK,
  K_BR_OPEN, K_BR_TC, K_SPR_COEF, K_SPR_LIM, K_VLV_PAR, K_VLV_TAB, K_CLOCK, K_M, K_U, K_M1, K_U1, K_VOL, K_VOL1,
  K_BND_P, K_BND_T, K_SRC_MDOT, K_H_IN, K_HD_IN, K_X_IN, K_SPOOL, K_VLV_STATE, K_BR_MDOT, K_BR_CUM, K_JAC_C, K_LU,
- K_PIV, K_JREF, K_M2, K_U2, K_VOL2, K_NODE_P, K_NODE_T, K_NODE_V, K_NODE_DV, K_BR_AEFF, K_DFL, K_X, K_XT, K_CVEC, K_XREF, K_F, K_R, K_STP,
- K_SUB_H, K_SUB_HD, K_SUB_X, K_BACKUP) = range(len(FIELDS))
+ K_PIV, K_JREF, K_M2, K_U2, K_VOL2, K_VLV_RING, K_VLV_RING_POS, K_NODE_P, K_NODE_T, K_NODE_V, K_NODE_DV, K_BR_AEFF, K_DFL, K_X, K_XT, K_CVEC, K_XREF, K_F, K_R, K_STP,
+ K_SUB_H, K_SUB_HD, K_SUB_X, K_X_DELAYED, K_BACKUP) = range(len(FIELDS))
 BACKUP_SLOTS = np.array([FIELD_NAMES.index(f) for f in BACKUP_FIELDS], np.int64)
 
 # sizes[] slots
@@ -106,8 +106,8 @@ N_CLOCK = 10
 L_HMIN, L_HMAX, L_BUMP, L_REB, L_K, L_C = range(6)
 N_LIM = 6
 # vlv_par[] per valve
-V_OMEGA, V_ZETA, V_GAIN, V_OFFSET = range(4)
-N_VPAR = 4
+V_OMEGA, V_ZETA, V_GAIN, V_OFFSET, V_DELAY = range(5)
+N_VPAR = 5
 N_TC = 6
 
 MAX_SUBSTEP_LEVEL = 6      # up to 2^6 = 64 substeps
@@ -739,7 +739,9 @@ def _backup(ip, st, wk, restore):
 def network_step(ip, fp, st, wk, dt, heights, rates, deflections, forces):
     """Advance the whole network by dt (s). Inputs at the end of the step: airspring heights (m) and height rates
     (m/s), indexed by airspring; valve sensed deflections (m, + = compression), indexed by valve. Writes airspring
-    forces (N) and returns a status code (0 = ok); on failure the state is left at the start of the step."""
+    forces (N) and returns a status code (0 = ok); on failure the state is left at the start of the step. A valve
+    with a pure delay (vlv_par V_DELAY > 0) sees the deflection of delay s earlier (leveling_valve.delayed_input),
+    and the step-end deflection is stored in its ring buffer after a successful step."""
     sz = ip[2 * K_SIZES]
     ns = ip[sz + S_SPR]
     nv = ip[sz + S_VLV]
@@ -754,6 +756,14 @@ def network_step(ip, fp, st, wk, dt, heights, rates, deflections, forces):
     if not ok:
         st[ocl + C_STATUS] = ERR_NONFINITE
         return ERR_NONFINITE
+    # the valves' inputs at the step end: the sensed deflections, each delayed by its valve's pure delay
+    o_par, o_xd = ip[2 * K_VLV_PAR], ip[2 * K_X_DELAYED]
+    o_ring, o_roff, o_rn, o_rpos = ip[2 * K_VLV_RING], ip[2 * K_VLV_RING_OFF], ip[2 * K_VLV_RING_N], ip[2 * K_VLV_RING_POS]
+    t_end = st[ocl + C_T] + dt
+    for j in range(nv):
+        delay = fp[o_par + N_VPAR * j + V_DELAY]
+        wk[o_xd + j] = deflections[j] if delay == 0.0 else delayed_input(
+            st, o_ring + 2 * ip[o_roff + j], ip[o_rn + j], o_rpos + 2 * j, t_end, deflections[j], delay)
     _backup(ip, st, wk, False)
     status = OK
     for level in range(MAX_SUBSTEP_LEVEL + 1):
@@ -765,7 +775,7 @@ def network_step(ip, fp, st, wk, dt, heights, rates, deflections, forces):
                 wk[o_sh + s] = st[o_hin + s] + w * (heights[s] - st[o_hin + s])
                 wk[o_shd + s] = st[o_hdin + s] + w * (rates[s] - st[o_hdin + s])
             for j in range(nv):
-                wk[o_sx + j] = st[o_xin + j] + w * (deflections[j] - st[o_xin + j])
+                wk[o_sx + j] = st[o_xin + j] + w * (wk[o_xd + j] - st[o_xin + j])
             status = _substep(ip, fp, st, wk, h, level > 0 and i == 0)
             if status != OK:
                 break
@@ -785,7 +795,9 @@ def network_step(ip, fp, st, wk, dt, heights, rates, deflections, forces):
         st[o_hin + s] = heights[s]
         st[o_hdin + s] = rates[s]
     for j in range(nv):
-        st[o_xin + j] = deflections[j]
+        st[o_xin + j] = wk[o_xd + j]
+        if ip[o_rn + j] > 0:
+            push_sample(st, o_ring + 2 * ip[o_roff + j], ip[o_rn + j], o_rpos + 2 * j, t_end, deflections[j])
     st[ocl + C_T] += dt
     st[ocl + C_STEPS] += 1.0
     st[ocl + C_STATUS] = OK

@@ -98,9 +98,12 @@ def vehicle_passive(m, d):
     if drv.enabled == 1:
         ox, oy, heading, speed = driver.tractor_motion(drv, xpos, xmat, scom, cvel)
         if dt > 0.0:
-            driver.update(drv, dstate, native.as_array(ctx.path_x, ctx.path_n, np.float64),
-                          native.as_array(ctx.path_y, ctx.path_n, np.float64),
-                          native.as_array(ctx.path_psi, ctx.path_n, np.float64), ox, oy, heading, speed, dt)
+            if drv.ramp_rate > 0.0:         # open-loop ramp steer
+                driver.ramp(drv, dstate, t)
+            else:
+                driver.update(drv, dstate, native.as_array(ctx.path_x, ctx.path_n, np.float64),
+                              native.as_array(ctx.path_y, ctx.path_n, np.float64),
+                              native.as_array(ctx.path_psi, ctx.path_n, np.float64), ox, oy, heading, speed, dt)
             powertrain.update(pt, pstate, speed, dt)
         powertrain.apply(pt, powertrain.drive_torque(pt, pstate, speed), qfrc)
     driver.steer_torque(drv, dstate, qpos, qvel, qfrc)     # without a driver the steering is held straight

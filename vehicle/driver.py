@@ -10,6 +10,9 @@ offset of the front axle on curves; an integral term on the front-axle lateral e
 (delta -= K_I int e dt).
 Gains: DriverParams (parameters/driver.toml; assumed, chosen for a stable closed loop at 10-30 m/s). The speed controller is
 vehicle/powertrain.py.
+
+Ramp steer (open loop, the constant-speed slowly-increasing-steer test): with a ramp rate r > 0 the command is
+delta = r max(0, t - t_0) at the road wheels instead of the path follower's (the speed controller still runs).
 """
 import math
 from dataclasses import dataclass
@@ -40,7 +43,9 @@ DRIVER = np.dtype([("enabled", np.int64), ("body", np.int64),
                    ("wheelbase", np.float64),         # m, steer axle to drive-tandem centre
                    ("path_ds", np.float64),           # m, path sample spacing
                    ("preview_time", np.float64), ("min_lookahead", np.float64), ("path_ki", np.float64),
-                   ("steer_rate", np.float64), ("steer_stiffness", np.float64), ("steer_damping", np.float64)])
+                   ("steer_rate", np.float64), ("steer_stiffness", np.float64), ("steer_damping", np.float64),
+                   ("ramp_rate", np.float64),         # rad/s, open-loop ramp steer (0 = follow the path)
+                   ("ramp_start", np.float64)])       # s, time the ramp starts
 # state, saved with the run
 DRIVER_STATE = np.dtype([("steer", np.float64),             # rad, command at the road wheels
                          ("path_hint", np.float64),         # nearest path index last time
@@ -49,12 +54,14 @@ DRIVER_STATE = np.dtype([("steer", np.float64),             # rad, command at th
 DRIVER_T, DRIVER_STATE_T = record_type(DRIVER), record_type(DRIVER_STATE)
 
 
-def pack_driver(topology, params, enabled, wheelbase, path_ds):
+def pack_driver(topology, params, enabled, wheelbase, path_ds, ramp=None):
+    """The driver record; ramp = (rate rad/s, start s) replaces path following by an open-loop ramp steer."""
     left, right = topology.steered_wheels
+    rate, start = (0.0, 0.0) if ramp is None else ramp
     rec = np.zeros(1, DRIVER)
     rec[0] = (enabled, topology.tractor_body, left.steer_dof, right.steer_dof, left.steer_qpos, right.steer_qpos,
               wheelbase, path_ds, params.preview_time, params.min_lookahead, params.path_ki, params.steer_rate,
-              params.steer_stiffness, params.steer_damping)
+              params.steer_stiffness, params.steer_damping, rate, start)
     return rec
 
 
@@ -127,6 +134,12 @@ def update(drv, state, px, py, ppsi, ox, oy, heading, speed, dt):
     state.steer += min(max(delta - state.steer, -step), step)
     state.path_hint = k
     state.path_error = e
+
+
+@nb.njit(inline="always")
+def ramp(drv, state, t):
+    """Open-loop ramp steer: the command at time t (s)."""
+    state.steer = drv.ramp_rate * max(0.0, t - drv.ramp_start)
 
 
 @nb.njit(inline="always")

@@ -30,11 +30,12 @@ MJDATA_FIELDS = {"qpos": "qpos", "qvel": "qvel", "qfrc": "qfrc_passive", "xpos":
 
 class VehicleSim:
     def __init__(self, vehicle=None, tractor_suspension="balanced", trailer_suspension="balanced",
-                 failure=None, path=None, speed=None, parameters=Parameters(), road=FlatRoad()):
+                 failure=None, path=None, speed=None, parameters=Parameters(), road=FlatRoad(), steer_ramp=None):
         """parameters (vehicle/parameters.py Parameters): every part; vehicle (Vehicle), if given, replaces its
         tractor, trailer and payload. path (maneuvers.paths.Path) and speed (m/s): the driver follows the path at
         that speed; without a path no steering or drive torque is applied. road: the surface under the tires
-        (vehicle/road.py)."""
+        (vehicle/road.py). steer_ramp = (rate rad/s, start s): open-loop ramp steer instead of path following
+        (the path still sets the driver up and the speed is held)."""
         vehicle = parameters.vehicle() if vehicle is None else vehicle
         parts = parameters.pneumatics()
         self.vehicle, self.parameters = vehicle, parameters
@@ -65,7 +66,7 @@ class VehicleSim:
             "road": np.array(road.vector(), np.float64),
             "fifth_wheel": pack_fifth_wheel(topo, parameters.fifth_wheel),
             "driver": pack_driver(topo, parameters.driver, enabled, 0.5 * (t.axle_x[1] + t.axle_x[2]),
-                                  path.ds if enabled else 1.0),
+                                  path.ds if enabled else 1.0, steer_ramp),
             "powertrain": pack_powertrain(topo, parameters.powertrain, 0.0 if speed is None else float(speed),
                                           tire.radius, float(m.body_mass.sum())),
         }
