@@ -76,3 +76,134 @@ def test_zero_delay_allocates_no_history():
     _drive(net, [0.1 * IN, 0.2 * IN])
     assert net.v.x_in[0] == 0.2 * IN
     assert S.N_VPAR == 5 and net.v.vlv_par[S.V_DELAY] == 0.0
+
+
+# ------------------------------------------------------------------------------------------- ramp steer fields
+@pytest.mark.parametrize("field,value,match", [
+    ("steer_rate_deg_per_s", 0.0, r"maneuver.steer_rate_deg_per_s = 0 is out of range: valid range is \[0.01, 10\]"),
+    ("steer_rate_deg_per_s", 11.0, r"maneuver.steer_rate_deg_per_s = 11 is out of range"),
+    ("steer_rate_deg_per_s", "fast", r"maneuver.steer_rate_deg_per_s = 'fast' must be a number"),
+    ("speed_mph", 80.0, r"maneuver.speed_mph = 80 is out of range: valid range is \[5, 70\]"),
+    ("duration_s", 0.5, r"maneuver.duration_s = 0.5 is out of range"),
+    ("frequency_hz", -0.4, r"maneuver.frequency_hz = -0.4 is out of range: valid range is \[0, 2\]"),
+    ("peak_ay_g", 0.7, r"maneuver.peak_ay_g = 0.7 is out of range: valid range is \[0, 0.6\]"),
+])
+def test_ramp_steer_and_lane_change_fields_are_validated(field, value, match):
+    from semiroll.maneuvers.scenario import ScenarioError, resolve
+    with pytest.raises(ScenarioError, match=match):
+        resolve({"maneuver": {"kind": "ramp_steer", field: value}})
+
+
+def test_lane_change_frequency_and_peak_set_the_path():
+    """frequency_hz and peak_ay_g: L = v / f and Y = a / (2 pi f^2) (1.464 m for 0.15 g at 0.4 Hz), whose path
+    curvature times v^2 peaks at a; a transition_m beside frequency_hz is refused, naming both."""
+    from semiroll.maneuvers.scenario import ScenarioError, resolve, scenario_path
+    from semiroll.pneumatics.units import G0
+    sc = resolve({"maneuver": {"speed_mph": 88 / 3.6 / 0.44704, "frequency_hz": 0.4, "peak_ay_g": 0.15,
+                               "offset_m": -1.0}})
+    speed, path = scenario_path(sc)
+    assert path.y[-1] == pytest.approx(-0.15 * G0 / (2 * np.pi * 0.16), rel=1e-9)
+    assert np.max(np.abs(path.kappa)) * speed ** 2 == pytest.approx(0.15 * G0, rel=2e-3)
+    moving = np.flatnonzero(np.abs(path.kappa) > 0)
+    assert (path.x[moving[-1]] - path.x[moving[0]]) == pytest.approx(speed / 0.4, abs=2 * path.ds)
+    with pytest.raises(ScenarioError, match="frequency_hz = 0.4 and maneuver.transition_m = 50"):
+        resolve({"maneuver": {"frequency_hz": 0.4, "transition_m": 50.0}})
+
+
+def test_ramp_steer_is_open_loop_at_the_given_rate(tmp_path):
+    """The road-wheel steer command is rate x (t - lead-in time), exactly, and the speed is held."""
+    from semiroll.maneuvers.run import simulate
+    from semiroll.maneuvers.scenario import resolve
+    sc = resolve({"maneuver": {"kind": "ramp_steer", "speed_mph": 40.0, "steer_rate_deg_per_s": 0.5,
+                               "lead_in_m": 17.8816, "duration_s": 4.0}})    # lead-in 1 s at 40 mph
+    tr = simulate(sc, progress=False).trace.to_pydict()
+    t, steer = np.array(tr["time_s"]), np.array(tr["steer_deg"])
+    np.testing.assert_allclose(steer, 0.5 * np.maximum(0.0, t - 1.0), atol=1e-5)
+    assert np.all(np.abs(np.array(tr["speed_mps"])[t > 1.0] - 40 * 0.44704) < 0.3)
+
+
+# ---------------------------------------------------------------------------------------------- SRT and RA
+def _tilt_srt(cg_z, tmp_path):
+    from semiroll.maneuvers.run import run
+    from semiroll.maneuvers.scenario import resolve
+    s = run(resolve(None, ['maneuver.kind="tilt_table"', "maneuver.tilt_rate_g_per_s=0.05",
+                           "maneuver.duration_s=12", "output.trace_hz=250", f"payload.cg_z={cg_z}"]),
+            tmp_path / f"cg{cg_z}", progress=False)
+    assert s["status"] == "ok" and s["lift_off"]["trailer"] is not None
+    return s["lift_off"]["trailer"]["tilt_ay_g"]
+
+
+def test_srt_falls_as_the_payload_cg_rises_and_stays_below_the_rigid_limit(tmp_path):
+    """Full van on the tilt table with the payload's CG at 2.2, 2.69 (shipped) and 3.1 m: the SRT (trailer
+    lift-off) falls strictly as the CG rises, each below the rigid-vehicle limit (T/2)/h of the trailer (sprung +
+    payload + axles; compliance can only lower it) and above 0.75 of it (tires and suspension take 10-25 % off
+    the rigid value in UMTRI's measurements of van trailers: a limit the model must not fall through)."""
+    from semiroll.maneuvers.scenario import resolve, scenario_vehicle
+    out = []
+    for cg_z in (2.2, 2.6924, 3.1):
+        srt = _tilt_srt(cg_z, tmp_path)
+        v = scenario_vehicle(resolve(None, [f"payload.cg_z={cg_z}"]))
+        r, pl = v.trailer, v.payload
+        m_u = sum(r.unsprung_mass)
+        h = (r.tare_mass * r.tare_cg_z + pl.mass * pl.cg_z + m_u * 0.5) / (r.tare_mass + pl.mass + m_u)
+        rigid = 0.5 * r.track / h
+        assert 0.75 * rigid < srt < rigid, (cg_z, srt, rigid)
+        out.append(srt)
+    assert out[0] > out[1] > out[2]
+
+
+def test_rearward_amplification_of_a_rigid_unit_is_one():
+    """Two points of one rigid unit moving together along the exact one-period-sine lane change (0.4 Hz,
+    0.15 g, translation at constant heading): the accelerations from positions match the closed form
+    2 pi Y f^2 sin(2 pi f t) to 1 % at the peak, and RA = 1 exactly; a follower with 1.3 x the lateral motion gives
+    1.3 (the ratio can fail)."""
+    from semiroll.maneuvers.studies.metrics import lateral_acceleration, rearward_amplification
+    from semiroll.pneumatics.units import G0
+    f, a = 0.4, 0.15 * G0
+    Y = a / (2 * np.pi * f ** 2)
+    t = np.arange(0.0, 8.0, 0.01)
+    tau = np.clip((t - 2.0) * f, 0.0, 1.0)
+    y = Y * (tau - np.sin(2 * np.pi * tau) / (2 * np.pi))
+    xy = np.column_stack([24.44 * t, y])
+    heading = np.zeros_like(t)
+    lead = lateral_acceleration(t, xy, heading)
+    follow = lateral_acceleration(t, xy + [-12.0, 0.0], heading)
+    exact = np.where((tau > 0) & (tau < 1), a * np.sin(2 * np.pi * tau), 0.0)
+    assert np.max(np.abs(lead)) == pytest.approx(a, rel=0.01)
+    assert np.max(np.abs(lead - exact)) < 0.02 * a
+    assert rearward_amplification(lead, follow) == 1.0
+    scaled = lateral_acceleration(t, np.column_stack([xy[:, 0], 1.3 * y]), heading)
+    assert rearward_amplification(lead, scaled) == pytest.approx(1.3, rel=1e-9)
+
+
+def test_lift_off_ay_fits_the_ramp_not_the_noise():
+    """a_y = 0.02 g/s ramp + 0.01-g 7-Hz vibration: the fitted value at lift-off is within 0.5 mg of the ramp."""
+    from semiroll.maneuvers.studies.metrics import lift_off_ay
+    t = np.arange(0.0, 20.0, 0.01)
+    ay = 0.02 * t + 0.01 * np.sin(2 * np.pi * 7 * t)
+    assert lift_off_ay(t, ay, 17.0) == pytest.approx(0.34, abs=5e-4)
+
+
+# ---------------------------------------------------------------------------------------------- the study
+def test_quick_metrics_study_writes_its_files(tmp_path):
+    from semiroll.maneuvers.study import run_study
+    from semiroll.maneuvers.studies import metrics as M
+    info = run_study("metrics", tmp_path / "m", quick=True, workers=2, progress=False)
+    out = tmp_path / "m"
+    for name in M.FILES:
+        assert (out / name).is_file(), name
+    import csv
+    srt = list(csv.DictReader(open(out / "srt.csv")))
+    assert {r["config"] for r in srt} == {"OE/OE", "BA/BA"}
+    for r in srt:
+        assert 0.3 < float(r["srt_tilt_g"]) < 0.45 and r["first_lift_unit"] == "trailer"
+    assert 0.28 < float(next(r for r in srt if r["config"] == "BA/BA")["srt_ramp_g"]) < 0.45
+    ra = list(csv.DictReader(open(out / "rearward_amplification.csv")))
+    assert len(ra) == 1 and 1.0 < float(ra[0]["ra"]) < 1.5
+    assert float(ra[0]["tractor_peak_ay_g"]) == pytest.approx(M.RA_PEAK_G, rel=0.05)   # the calibrated path
+    claims = json.loads((out / "claims.json").read_text())
+    assert set(claims) == {"metrics.srt_ranking", "metrics.ra", "crit.one_valve_better_with_lag",
+                           "crit.two_valves_better_long_event"}
+    assert info["headline"] and info["runs"] >= 7
+    ltr = list(csv.DictReader(open(out / "ltr_air.csv")))
+    assert len(ltr) == info["runs"] and all(float(r["peak_abs_ltr_trailer"]) > 0 for r in ltr)

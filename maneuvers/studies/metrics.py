@@ -65,14 +65,17 @@ LIFT_WINDOW_S = 1.0           # s, the line fitted to a_y before lift-off
 RA_SPEED_KMH = 88.0           # ISO 14791 / PBS
 RA_FREQ_HZ = 0.4
 RA_PEAK_G = 0.15
+CALIBRATION_PATH_PEAK_G = 0.3   # the calibration lane change's path peak (g), see calibrated_path_peak
 AY_CUTOFF_HZ = 2.0            # low-pass of the point accelerations (2nd-order Butterworth, forward-backward)
 LEAD_IN_M = 60.0              # straight before the lane change / the steer ramp
 VALVE_DELAYS_S = (0.0, 1.0, 2.5, 5.0)
-TILT_RATES = (0.005, 0.02, 0.05)      # event lengths ~76, 19, 8 s to a 0.38-g lift-off
+TILT_RATES = (0.01, 0.02, 0.05)       # event lengths ~38, 19, 8 s to a 0.38-g lift-off
 RAMP_RATES = (0.1, 0.5)               # deg/s at the road wheels
 VALVE_OMEGAS = (3.0, 1000.0)          # rad/s (default 31.4: the delay-0 row); 1000 = response ignored
 VALVE_DEAD_BANDS_IN = (0.1, 0.375)    # in, both valves (defaults: OE 0.255, BA 0.143; 0.375 = TM 9-2330's 3/8 in)
 VALVES = ("oe_leveling_valve", "balanced_leveling_valve")
+QUICK_TILT_RATE = 0.1                 # the shortened set-up (tests): fast tilt and ramp, BA/BA ramp only
+QUICK_RAMP_RATE = 2.0
 
 
 def srt_points(quick):
@@ -85,8 +88,10 @@ def srt_points(quick):
         for load, fields in loads:
             base = {"vehicle.tractor_suspension": tractor, "vehicle.trailer_suspension": trailer, **fields}
             key = {"table": "srt", "config": label, "load": load}
-            out.append(({**key, "measure": "tilt"}, {**base, **tilt_fields(0.05 if quick else TILT_RATE)}))
-            out.append(({**key, "measure": "ramp"}, {**base, **ramp_fields(1.0 if quick else RAMP_RATE_DEG_PER_S)}))
+            out.append(({**key, "measure": "tilt"}, {**base, **tilt_fields(QUICK_TILT_RATE if quick else TILT_RATE)}))
+            if not quick or label == "BA/BA":
+                out.append(({**key, "measure": "ramp"},
+                            {**base, **ramp_fields(QUICK_RAMP_RATE if quick else RAMP_RATE_DEG_PER_S)}))
     return out
 
 
@@ -106,26 +111,27 @@ def ramp_fields(rate, steer_max_deg=6.0):
             "maneuver.duration_s": round(LEAD_IN_M / (RAMP_SPEED_MPH * MPH) + steer_max_deg / rate, 3)}
 
 
-def ra_fields():
-    """The ISO 14791 single lane change: 0.4 Hz, 0.15 g path peak, 88 km/h, 4 s after it."""
+def ra_fields(path_peak_g=RA_PEAK_G, after_s=4.0):
+    """The ISO 14791 single lane change: 0.4 Hz at 88 km/h, path peak path_peak_g (the one giving the tractor's CG
+    RA_PEAK_G: calibrated, see run), 4 s after it."""
     speed = RA_SPEED_KMH / 3.6
     return {"maneuver.kind": "lane_change", "maneuver.speed_mph": speed / MPH, "maneuver.frequency_hz": RA_FREQ_HZ,
-            "maneuver.peak_ay_g": RA_PEAK_G, "maneuver.offset_m": 1.0, "maneuver.lead_in_m": LEAD_IN_M,
-            "maneuver.duration_s": round(LEAD_IN_M / speed + 1.0 / RA_FREQ_HZ + 4.0, 3), "output.trace_hz": 100.0}
+            "maneuver.peak_ay_g": round(path_peak_g, 4), "maneuver.offset_m": 1.0, "maneuver.lead_in_m": LEAD_IN_M,
+            "maneuver.duration_s": round(LEAD_IN_M / speed + 1.0 / RA_FREQ_HZ + after_s, 3), "output.trace_hz": 100.0}
 
 
-def ra_points(quick):
+def ra_points(quick, path_peak_g):
     configs = [c for c in CONFIGS if not quick or c[0] == "BA/BA"]
     return [({"table": "ra", "config": label, "load": load},
              {"vehicle.tractor_suspension": tractor, "vehicle.trailer_suspension": trailer, "vehicle.load": load,
-              **ra_fields()})
+              **ra_fields(path_peak_g, 2.0 if quick else 4.0)})
             for label, tractor, trailer in configs for load in (("full",) if quick else LOADS)]
 
 
 def valve_settings(quick):
     """(setting, valve fields) of the valve-dynamics sweep: delays, spool omegas, dead bands."""
     both = lambda field, value: {f"{v}.{field}": value for v in VALVES}    # noqa: E731
-    delays = (0.0, 2.5) if quick else VALVE_DELAYS_S
+    delays = (0.0, 1.0) if quick else VALVE_DELAYS_S
     out = [({"delay_s": d}, both("delay_s", d) if d else {}) for d in delays]   # 0: the shipped valves (shared runs)
     if not quick:
         out += [({"omega_rad_per_s": w}, both("omega_rad_per_s", w)) for w in VALVE_OMEGAS]
@@ -133,20 +139,21 @@ def valve_settings(quick):
     return out
 
 
-def valve_points(quick):
+def valve_points(quick, lane_change=None):
     """Every valve-dynamics run, OE/OE and BA/BA at full load: each setting on the tilt table at every tilt rate
-    (delays; the others at TILT_RATE), in the ramp steer at every ramp rate (delays 0 and the largest) and in
-    the RA lane change (every setting)."""
-    tilts = (0.05,) if quick else TILT_RATES
-    ramps = (1.0,) if quick else RAMP_RATES
+    (delays; the others at TILT_RATE) and in the ramp steer at every ramp rate (delays 0 and the largest); with
+    lane_change (the RA lane change's path peak, g) instead only the runs in that lane change (every setting)."""
+    tilts = (QUICK_TILT_RATE,) if quick else TILT_RATES
+    ramps = RAMP_RATES
     out = []
     for setting, fields in valve_settings(quick):
         is_delay = "delay_s" in setting
-        events = [("tilt", r, tilt_fields(r)) for r in (tilts if is_delay else (TILT_RATE,))]
-        if is_delay and setting["delay_s"] in (0.0, max(VALVE_DELAYS_S)) and not quick:
-            events += [("ramp", r, ramp_fields(r)) for r in ramps]
-        if not quick:
-            events.append(("lane_change", RA_FREQ_HZ, ra_fields()))
+        if lane_change is not None:
+            events = [] if quick else [("lane_change", RA_FREQ_HZ, ra_fields(lane_change))]
+        else:
+            events = [("tilt", r, tilt_fields(r)) for r in (tilts if is_delay else (TILT_RATE,))]
+            if is_delay and setting["delay_s"] in (0.0, max(VALVE_DELAYS_S)) and not quick:
+                events += [("ramp", r, ramp_fields(r)) for r in ramps]
         for event, rate, ev_fields in events:
             for label, tractor, trailer in (CONFIGS[0], CONFIGS[3]):
                 out.append(({"table": "valve", "config": label, "event": event, "event_rate": rate, **setting},
@@ -222,7 +229,7 @@ def point_ay(run_dir):
     return {k: (t, lateral_acceleration(t, xy, h) / G0) for k, (t, xy, h) in unit_points(run_dir).items()}
 
 
-def srt_of(study, point, status, summary, kind):
+def srt_of(study, sweep, point, status, summary, kind):
     """(SRT g or None, first-lifting unit's SRT g, that unit, status note) of a tilt or ramp run."""
     if summary is None or status != "ok":
         return None, None, None, status
@@ -234,21 +241,43 @@ def srt_of(study, point, status, summary, kind):
     first = min((u for u, v in summary["lift_off"].items() if v), key=lambda u: summary["lift_off"][u]["time_s"])
     if kind == "tilt":
         return lift["tilt_ay_g"], summary["static_rollover_threshold"]["ay_g"], first, "ok"
-    t, ay = point_ay(study.run_dir("metrics", point))["trailer_cg"]
+    t, ay = point_ay(study.run_dir(sweep, point))["trailer_cg"]
     return lift_off_ay(t, ay, lift["time_s"]), None, first, "ok"
 
 
 # ---------------------------------------------------------------------------------------------------- study
-def run(study):
-    plan = srt_points(study.quick) + ra_points(study.quick) + valve_points(study.quick)
-    # one sweep, longest runs first (the pool stays full to the end)
-    order = sorted(range(len(plan)), key=lambda i: -plan[i][1]["maneuver.duration_s"])
-    plan = [plan[i] for i in order]
-    ids = [run_id_of(study.scenario(BASE, fields)) for _, fields in plan]    # equal set-ups share one run
-    unique = list({rid: fields for rid, (_, fields) in zip(ids, plan)}.items())
+def run_plan(study, name, plan):
+    """Run the (role, fields) of `plan` as sweep `name` (longest first, so the pool stays full; equal set-ups
+    share one run); returns [(role + {"sweep": name}, Point, status, summary)] in plan order."""
+    plan = sorted(plan, key=lambda rf: -rf[1]["maneuver.duration_s"])
+    ids = [run_id_of(study.scenario(BASE, fields)) for _, fields in plan]
+    unique = {rid: fields for rid, (_, fields) in zip(ids, plan)}
     results = {point.run_id: (point, status, summary)
-               for point, status, summary in study.sweep("metrics", BASE, points=[f for _, f in unique])}
-    rows = [(role, *results[rid]) for (role, _), rid in zip(plan, ids)]
+               for point, status, summary in study.sweep(name, BASE, points=list(unique.values()))}
+    return [({**role, "sweep": name}, *results[rid]) for (role, _), rid in zip(plan, ids)]
+
+
+def calibrated_path_peak(study, rows):
+    """The lane change's path peak (g) that gives the tractor's CG RA_PEAK_G: the path follower's preview cuts the
+    0.4-Hz path's peak about in half, so the calibration run (BA/BA, full, path peak CALIBRATION_PATH_PEAK_G, near
+    the answer: the response is slightly sub-linear) scales it; None if that run failed."""
+    role, point, status, summary = next(r for r in rows if r[0]["table"] == "calibration")
+    if status != "ok":
+        return None
+    peak = float(np.max(np.abs(point_ay(study.run_dir(role["sweep"], point))["tractor_cg"][1])))
+    return CALIBRATION_PATH_PEAK_G * RA_PEAK_G / peak
+
+
+def run(study):
+    # stage 1: every tilt and ramp run, and the lane change's calibration; stage 2: the lane changes
+    calibration = [({"table": "calibration", "config": "BA/BA", "load": "full"},
+                    {"vehicle.tractor_suspension": "balanced", "vehicle.trailer_suspension": "balanced",
+                     "vehicle.load": "full", **ra_fields(CALIBRATION_PATH_PEAK_G, 2.0)})]
+    rows = run_plan(study, "rollover", srt_points(study.quick) + valve_points(study.quick) + calibration)
+    path_peak = calibrated_path_peak(study, rows)
+    if path_peak is not None:
+        rows += run_plan(study, "lane_change", ra_points(study.quick, path_peak) +
+                         valve_points(study.quick, lane_change=path_peak))
     srt = srt_table(study, rows)
     ra = ra_table(study, rows)
     valve = valve_table(study, rows)
@@ -261,7 +290,8 @@ def run(study):
     study.write_json("claims.json", claims)
     study.meta.update({
         "headline": claims["metrics.srt_ranking"]["text"] + "; " + claims["metrics.ra"]["text"],
-        "runs": len(unique), "tilt_rate_g_per_s": TILT_RATE if not study.quick else 0.05,
+        "runs": len({(r[0]["sweep"], r[1].run_id) for r in rows}),
+        "ra_path_peak_g": path_peak, "tilt_rate_g_per_s": QUICK_TILT_RATE if study.quick else TILT_RATE,
         "ramp_steer": {"speed_mph": RAMP_SPEED_MPH, "rate_deg_per_s": RAMP_RATE_DEG_PER_S},
         "grid": {"valve_delays_s": VALVE_DELAYS_S, "tilt_rates": TILT_RATES, "ramp_rates_deg_per_s": RAMP_RATES,
                  "omegas_rad_per_s": VALVE_OMEGAS, "dead_bands_in": VALVE_DEAD_BANDS_IN,
@@ -278,16 +308,16 @@ def srt_table(study, rows):
     for role, point, status, summary in rows:
         if role["table"] != "srt":
             continue
-        by.setdefault((role["config"], role["load"]), {})[role["measure"]] = (point, status, summary)
+        by.setdefault((role["config"], role["load"]), {})[role["measure"]] = (role["sweep"], point, status, summary)
     out = []
     for (config, load), runs in by.items():
         tilt, first, first_unit, tilt_note = srt_of(study, *runs["tilt"], "tilt")
-        ramp, _, _, ramp_note = srt_of(study, *runs["ramp"], "ramp")
+        ramp, _, _, ramp_note = srt_of(study, *runs["ramp"], "ramp") if "ramp" in runs else (None, 0, 0, "not run")
         out.append({"config": config, "load": load, "srt_tilt_g": finite(tilt), "srt_ramp_g": finite(ramp),
                     "srt_ramp_minus_tilt_g": finite(ramp - tilt) if tilt is not None and ramp is not None else None,
                     "srt_first_lift_g": finite(first), "first_lift_unit": first_unit,
                     "tilt_status": tilt_note, "ramp_status": ramp_note,
-                    "tilt_run": runs["tilt"][0].run_id, "ramp_run": runs["ramp"][0].run_id})
+                    "tilt_run": runs["tilt"][1].run_id, "ramp_run": runs["ramp"][1].run_id if "ramp" in runs else None})
     return out
 
 
@@ -299,7 +329,7 @@ def ra_table(study, rows):
         r = {"config": role["config"], "load": role["load"], "ra": None, "ra_axles": None, "tractor_peak_ay_g": None,
              "trailer_peak_ay_g": None, "peak_roll_trailer_deg": None, "status": status, "run": point.run_id}
         if status == "ok":
-            ay = point_ay(study.run_dir("metrics", point))
+            ay = point_ay(study.run_dir(role["sweep"], point))
             r.update(ra=rearward_amplification(ay["tractor_cg"][1], ay["trailer_cg"][1]),
                      ra_axles=rearward_amplification(ay["tractor_steer_axle"][1], ay["trailer_rear_axle"][1]),
                      tractor_peak_ay_g=float(np.max(np.abs(ay["tractor_cg"][1]))),
@@ -319,9 +349,11 @@ def ltr_air_row(study_name, sweep, run_id, summary, kind, config, load):
 
 
 def ltr_air_table(rows):
-    return [ltr_air_row(NAME, "metrics", point.run_id, summary, point.scenario["maneuver"]["kind"], role["config"],
-                        point.scenario["vehicle"]["load"])
-            for role, point, status, summary in rows if summary is not None]
+    """One row per distinct run of this study."""
+    runs = {(role["sweep"], point.run_id): (role, point, summary) for role, point, status, summary in rows
+            if summary is not None}
+    return [ltr_air_row(NAME, sweep, run_id, summary, point.scenario["maneuver"]["kind"], role["config"],
+                        point.scenario["vehicle"]["load"]) for (sweep, run_id), (role, point, summary) in runs.items()]
 
 
 def other_studies(study):
@@ -353,16 +385,16 @@ def valve_table(study, rows):
             continue
         setting = next(k for k in ("delay_s", "omega_rad_per_s", "dead_band_in") if k in role)
         key = (setting, role[setting], role["event"], role["event_rate"])
-        by.setdefault(key, {})[role["config"]] = (point, status, summary)
+        by.setdefault(key, {})[role["config"]] = (role["sweep"], point, status, summary)
     out = []
     for (setting, value, event, rate), runs in by.items():
         r = {"setting": setting, "value": value, "event": event, "event_rate": rate}
         for config, tag in (("OE/OE", "oe"), ("BA/BA", "ba")):
-            point, status, summary = runs[config]
+            sweep, point, status, summary = runs[config]
             if event == "lane_change":
                 r[f"{tag}_peak_roll_trailer_deg"] = summary["peak_roll_deg"]["trailer"] if status == "ok" else None
             else:
-                r[f"{tag}_srt_g"] = finite(srt_of(study, point, status, summary, event)[0])
+                r[f"{tag}_srt_g"] = finite(srt_of(study, sweep, point, status, summary, event)[0])
                 r[f"{tag}_event_s"] = (summary["lift_off"]["trailer"]["time_s"] if status == "ok" and
                                        (summary.get("lift_off") or {}).get("trailer") else None)
             r[f"{tag}_air_supplied_kg"] = summary.get("air_supplied_kg") if summary else None
