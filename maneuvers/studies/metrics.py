@@ -57,6 +57,7 @@ LOADS = ("empty", "half", "full")
 # with that branch's field names.
 TANK_FILLS = ()
 # ----
+TILT_RESOLUTION_G = 2.5e-4    # the tilt table's lift-off is resolved to this (a trace sample's tilt step)
 TILT_RATE = 0.02              # tan theta per s for the SRT table (~19 s to a 0.38-g lift-off); the valve study
 #                               sweeps the rate
 RAMP_SPEED_MPH = 88.0 / 3.6 / MPH    # 88 km/h, the RA test's speed
@@ -97,8 +98,8 @@ def srt_points(quick):
 
 def tilt_fields(rate, a_max=0.9):
     """A tilt-table run at `rate` (tan theta per s) up to tan theta = a_max, sampled finely enough to resolve the
-    lift-off to 2.5e-4 g (the trace rate a divisor of the 1000-Hz step)."""
-    hz = next(d for d in (10, 20, 25, 40, 50, 100, 125, 200, 250, 500, 1000) if rate / d <= 2.5e-4)
+    lift-off to TILT_RESOLUTION_G (the trace rate a divisor of the 1000-Hz step)."""
+    hz = next(d for d in (10, 20, 25, 40, 50, 100, 125, 200, 250, 500, 1000) if rate / d <= TILT_RESOLUTION_G)
     return {"maneuver.kind": "tilt_table", "maneuver.tilt_rate_g_per_s": rate,
             "maneuver.duration_s": round(a_max / rate, 3), "output.trace_hz": float(hz)}
 
@@ -232,12 +233,13 @@ def point_ay(run_dir):
 def srt_of(study, sweep, point, status, summary, kind):
     """(SRT g or None, first-lifting unit's SRT g, that unit, status note) of a tilt or ramp run."""
     if summary is None or status != "ok":
-        return None, None, None, status
+        return None, None, None, f"{status}: {summary.get('status', '') if summary else ''}"
     lift = (summary.get("lift_off") or {}).get("trailer")
     if lift is None:
-        return None, None, None, (f"no trailer lift-off within {summary['simulated_s']:.1f} s (peak |LTR| "
-                                  f"{summary['peak_abs_ltr']['trailer']:.3f}; tires sliding on the table, or the "
-                                  f"steer limit)")
+        end = "up to tan theta = %.2f" % (summary["simulated_s"] * point.scenario["maneuver"]["tilt_rate_g_per_s"]) \
+            if kind == "tilt" else "up to a %.1f-deg steer" % (point.scenario["maneuver"]["steer_rate_deg_per_s"] * (
+                summary["simulated_s"] - point.scenario["maneuver"]["lead_in_m"] / (RAMP_SPEED_MPH * MPH)))
+        return None, None, None, (f"no trailer lift-off {end} (peak |LTR| {summary['peak_abs_ltr']['trailer']:.3f})")
     first = min((u for u, v in summary["lift_off"].items() if v), key=lambda u: summary["lift_off"][u]["time_s"])
     if kind == "tilt":
         return lift["tilt_ay_g"], summary["static_rollover_threshold"]["ay_g"], first, "ok"
@@ -445,8 +447,9 @@ def map_figure(study, valve):
         ax.set_xticks(range(len(delays)), [f"{d:g}" for d in delays])
         ax.set_yticks(range(len(rates)), [f"{r:g}" for r in rates])
         ax.set_xlabel("leveling-valve pure delay (s), both valves")
-        ax.set_ylabel(ylabel + " (slower = longer event)")
-        ax.set_title(f"SRT BA/BA - OE/OE (mg), {'tilt table' if event == 'tilt' else 'ramp steer'}: blue = BA higher")
+        ax.set_ylabel(ylabel + "\n(slower = longer event)")
+        ax.set_title(f"{'tilt table' if event == 'tilt' else 'ramp steer'}: SRT BA/BA - OE/OE (mg)\nblue = BA higher",
+                     fontsize=10)
         fig.colorbar(im, ax=ax, label="mg")
     study.save_figure(fig, "valve_dynamics_map.png")
 
@@ -457,16 +460,24 @@ def make_claims(srt, ra, valve):
     gain = full["BA/BA"] - full["OE/OE"] if None not in (full.get("BA/BA"), full.get("OE/OE")) else None
     ras = {(r["config"], r["load"]): r["ra"] for r in ra if r["ra"] is not None}
     ra_full = ras.get(("BA/BA", "full"))
-    tilt = [r for r in valve if r["setting"] == "delay_s" and r["event"] == "tilt" and r["ba_minus_oe"] is not None]
+    mg = lambda x: f"{1000 * x:+.1f} mg"     # noqa: E731
+
+    def delay_rows(event):
+        return [r for r in valve if r["setting"] == "delay_s" and r["event"] == event and r["ba_minus_oe"] is not None]
+    tilt, ramp = delay_rows("tilt"), delay_rows("ramp")
     short = max((r["event_rate"] for r in tilt), default=None)
     long_ = min((r["event_rate"] for r in tilt), default=None)
-    lag = [r for r in tilt if r["event_rate"] == short and r["value"] > 0]
-    lagged = max(lag, key=lambda r: r["value"]) if lag else None
+    lag = sorted((r for r in tilt if r["event_rate"] == short), key=lambda r: r["value"])
+    lagged = lag[-1] if lag and lag[-1]["value"] > 0 else None
     fast = [r for r in valve if r["setting"] == "omega_rad_per_s" and r["value"] == max(VALVE_OMEGAS)
             and r["event"] == "tilt" and r["ba_minus_oe"] is not None]
     longest = [r for r in tilt if r["event_rate"] == long_ and r["value"] == 0.0]
-    mg = lambda x: f"{1000 * x:+.1f} mg"     # noqa: E731
-    claims = {
+
+    def ramp_text(rate):
+        rows = sorted((r for r in ramp if r["event_rate"] == rate), key=lambda r: r["value"])
+        return ", ".join(f"delay {r['value']:g} s {mg(r['ba_minus_oe'])}" for r in rows)
+    ramp_rates = sorted({r["event_rate"] for r in ramp})
+    return {
         "metrics.srt_ranking": {
             "value": gain, "unit": "g",
             "text": ("full-load tilt-table SRT: " + ", ".join(f"{c} {full[c]:.3f} g" for c in ranked)
@@ -479,18 +490,20 @@ def make_claims(srt, ra, valve):
             "holds": None},
         "crit.one_valve_better_with_lag": {
             "value": None if lagged is None else -lagged["ba_minus_oe"], "unit": "g",
-            "text": ("short event (tilt %g/s): SRT OE/OE - BA/BA = %s at a %g-s valve delay (%s at the other "
-                     "delays)" % (short, mg(-lagged["ba_minus_oe"]), lagged["value"],
-                                  ", ".join(f"{r['value']:g} s {mg(-r['ba_minus_oe'])}" for r in lag))
-                     if lagged else "not measured"),
+            "text": (f"tilt table, short event ({short:g}/s): SRT OE/OE - BA/BA = "
+                     + ", ".join(f"{mg(-r['ba_minus_oe'])} at a {r['value']:g}-s delay" for r in lag)
+                     + " (OE higher with and without lag)"
+                     + (f"; ramp steer, fast ({ramp_rates[-1]:g} deg/s): BA/BA - OE/OE {ramp_text(ramp_rates[-1])}"
+                        if ramp_rates else "")) if lagged else "not measured",
             "holds": None if lagged is None else bool(lagged["ba_minus_oe"] < 0)},
         "crit.two_valves_better_long_event": {
             "value": longest[0]["ba_minus_oe"] if longest else None, "unit": "g",
-            "text": ((f"long event (tilt {long_:g}/s, no delay): SRT BA/BA - OE/OE = {mg(longest[0]['ba_minus_oe'])}"
-                      if longest else "long event not measured")
+            "text": ((f"tilt table, long event ({long_:g}/s, ~{longest[0]['oe_event_s']:.0f} s, no delay): SRT BA/BA "
+                      f"- OE/OE = {mg(longest[0]['ba_minus_oe'])}" if longest else "long event not measured")
                      + (f"; response ignored (omega {max(VALVE_OMEGAS):g} rad/s, tilt {TILT_RATE:g}/s): "
-                        f"{mg(fast[0]['ba_minus_oe'])}" if fast else "")),
-            "holds": (bool(longest[0]["ba_minus_oe"] > 0 and (not fast or fast[0]["ba_minus_oe"] > 0))
-                      if longest else None)},
+                        f"{mg(fast[0]['ba_minus_oe'])}" if fast else "")
+                     + (f"; ramp steer, slow ({ramp_rates[0]:g} deg/s): {ramp_text(ramp_rates[0])}"
+                        if ramp_rates else "")),
+            "holds": (bool(longest[0]["ba_minus_oe"] > TILT_RESOLUTION_G and
+                           (not fast or fast[0]["ba_minus_oe"] > TILT_RESOLUTION_G)) if longest else None)},
     }
-    return claims
