@@ -111,14 +111,15 @@ def test_lane_change_frequency_and_peak_set_the_path():
 
 
 def test_ramp_steer_is_open_loop_at_the_given_rate(tmp_path):
-    """The road-wheel steer command is rate x (t - lead-in time), exactly, and the speed is held."""
+    """The road-wheel steer command is rate x (t - lead-in time), and the speed is held. A trace sample at t holds
+    the command the callback set at the start of the last 1-ms step, t - dt."""
     from semiroll.maneuvers.run import simulate
     from semiroll.maneuvers.scenario import resolve
     sc = resolve({"maneuver": {"kind": "ramp_steer", "speed_mph": 40.0, "steer_rate_deg_per_s": 0.5,
                                "lead_in_m": 17.8816, "duration_s": 4.0}})    # lead-in 1 s at 40 mph
     tr = simulate(sc, progress=False).trace.to_pydict()
     t, steer = np.array(tr["time_s"]), np.array(tr["steer_deg"])
-    np.testing.assert_allclose(steer, 0.5 * np.maximum(0.0, t - 1.0), atol=1e-5)
+    np.testing.assert_allclose(steer, 0.5 * np.maximum(0.0, t - 1e-3 - 1.0), atol=1e-5)
     assert np.all(np.abs(np.array(tr["speed_mps"])[t > 1.0] - 40 * 0.44704) < 0.3)
 
 
@@ -155,9 +156,10 @@ def test_srt_falls_as_the_payload_cg_rises_and_stays_below_the_rigid_limit(tmp_p
 def test_rearward_amplification_of_a_rigid_unit_is_one():
     """Two points of one rigid unit moving together along the exact one-period-sine lane change (0.4 Hz,
     0.15 g, translation at constant heading): the accelerations from positions match the closed form
-    2 pi Y f^2 sin(2 pi f t) to 1 % at the peak, and RA = 1 exactly; a follower with 1.3 x the lateral motion gives
+    2 pi Y f^2 sin(2 pi f t), low-passed as the measure is, to 0.1 % of the peak, and the peak itself to 1 %
+    (the 2-Hz filter keeps the 0.4-Hz content); RA = 1 exactly; a follower with 1.3 x the lateral motion gives
     1.3 (the ratio can fail)."""
-    from semiroll.maneuvers.studies.metrics import lateral_acceleration, rearward_amplification
+    from semiroll.maneuvers.studies.metrics import lateral_acceleration, lowpass, rearward_amplification
     from semiroll.pneumatics.units import G0
     f, a = 0.4, 0.15 * G0
     Y = a / (2 * np.pi * f ** 2)
@@ -170,18 +172,21 @@ def test_rearward_amplification_of_a_rigid_unit_is_one():
     follow = lateral_acceleration(t, xy + [-12.0, 0.0], heading)
     exact = np.where((tau > 0) & (tau < 1), a * np.sin(2 * np.pi * tau), 0.0)
     assert np.max(np.abs(lead)) == pytest.approx(a, rel=0.01)
-    assert np.max(np.abs(lead - exact)) < 0.02 * a
+    assert np.max(np.abs(lead - lowpass(t, exact))) < 1e-3 * a
     assert rearward_amplification(lead, follow) == 1.0
     scaled = lateral_acceleration(t, np.column_stack([xy[:, 0], 1.3 * y]), heading)
     assert rearward_amplification(lead, scaled) == pytest.approx(1.3, rel=1e-9)
 
 
 def test_lift_off_ay_fits_the_ramp_not_the_noise():
-    """a_y = 0.02 g/s ramp + 0.01-g 7-Hz vibration: the fitted value at lift-off is within 0.5 mg of the ramp."""
-    from semiroll.maneuvers.studies.metrics import lift_off_ay
-    t = np.arange(0.0, 20.0, 0.01)
+    """a_y = 0.02 g/s ramp + 0.01-g 7-Hz vibration, ending at the lift-off (17 s) as a run does: the measure (the
+    2-Hz low-pass, then the line through the last second) is within 0.1 mg of the ramp at the end; the line alone
+    would leave 1.3 mg (the low-pass is needed)."""
+    from semiroll.maneuvers.studies.metrics import lift_off_ay, lowpass
+    t = np.arange(0.0, 17.0 + 1e-9, 0.01)
     ay = 0.02 * t + 0.01 * np.sin(2 * np.pi * 7 * t)
-    assert lift_off_ay(t, ay, 17.0) == pytest.approx(0.34, abs=5e-4)
+    assert lift_off_ay(t, lowpass(t, ay), 17.0) == pytest.approx(0.34, abs=1e-4)
+    assert abs(lift_off_ay(t, ay, 17.0) - 0.34) > 1e-3
 
 
 # ---------------------------------------------------------------------------------------------- the study

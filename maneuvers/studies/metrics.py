@@ -186,8 +186,9 @@ def rearward_amplification(ay_lead, ay_follow):
 
 
 def lift_off_ay(t, ay, t_lift, window=LIFT_WINDOW_S):
-    """|a_y| at t_lift of the least-squares line through the samples of the last `window` s up to t_lift (a_y
-    rises slowly and steadily in a ramp: the line removes the vibration without the lag of an average)."""
+    """|a_y| at t_lift of the least-squares line through the samples of the last `window` s up to t_lift: a_y
+    rises slowly and steadily in a ramp, so the line reads it at the end without the lag of an average. Give it
+    low-passed a_y (lateral_acceleration): the line alone leaves ~13 % of a 7-Hz vibration's amplitude."""
     sel = (t >= t_lift - window) & (t <= t_lift + 1e-9)
     slope, icpt = np.polyfit(t[sel], ay[sel], 1)
     return abs(slope * t_lift + icpt)
