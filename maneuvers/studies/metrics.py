@@ -299,7 +299,7 @@ def run(study):
         "grid": {"valve_delays_s": VALVE_DELAYS_S, "tilt_rates": TILT_RATES, "ramp_rates_deg_per_s": RAMP_RATES,
                  "omegas_rad_per_s": VALVE_OMEGAS, "dead_bands_in": VALVE_DEAD_BANDS_IN,
                  "why": "sized for ~2.5 min on 2 cores: tilt runs end at the trailer's lift-off, the slowest tilt "
-                        "(0.005/s, ~76 s simulated) only for the delay map, the ramp steer only at delays 0 and 5 s"},
+                        "(0.01/s, ~38 s simulated) only for the delay map, the ramp steer only at delays 0 and 5 s"},
         "srt_definition": "tilt table: tan theta when the trailer's wheels of one side have all lifted (|LTR| >= "
                           f"{LIFT_OFF_LTR}); ramp steer: |a_y| of the trailer's sprung CG at that lift-off",
         "tank_fills": [label for label, _ in TANK_FILLS] or "none (TANK_FILLS empty: the tank option is not in this "
