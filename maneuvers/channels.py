@@ -21,6 +21,8 @@ one group shares unit and sign convention), sign convention and storage dtype, a
     airspring_height  airspring_<part>_<axle>_<side>_height_m  m            /airspring_height/<part>/<axle>/<side>
     valve_flow        valve_<part>_<side>_mdot_kgps            kg/s         /valve_flow/<part>/<side>
     tire_load         fz_<part>_<axle>_<side>_n                N            /tire_load/<part>/<axle>/<side>
+    tank (a tank trailer only: vehicle/sloshing.py)            tank_ay_g (g), tank_surface_angle_deg (deg),
+                      tank_cg_y_m, tank_cg_z_m, tank_moment_arm_m (m), tank_delta_inertia_kg_m2   /tank/<quantity>
 
 The set depends on the vehicle's structure only (units, axles, air axles, sides), never on the plumbing layout,
 so OE and balanced traces have the same columns and a mixed sweep scans as one dataset with no flags. A channel
@@ -105,6 +107,7 @@ class Topology:
     valves: tuple
     parts: tuple = UNITS
     sides: tuple = SIDES
+    tank: bool = False      # the trailer is the tank semitrailer (sloshing channels)
 
 
 def topology_of(sim):
@@ -118,7 +121,7 @@ def topology_of(sim):
     airsprings = tuple(Airspring(n, layout[n].unit, f"a{layout[n].axle}", layout[n].side)
                        for n in sim.net.spring_names)
     valves = tuple(Valve(v.name, v.unit, v.side) for v in topo.valves)
-    return Topology(axles, wheels, airsprings, valves)
+    return Topology(axles, wheels, airsprings, valves, tank=sim.vehicle.trailer.tank is not None)
 
 
 def airspring_column(part, axle, side, quantity):
@@ -156,7 +159,19 @@ def trace_channels(topo):
     for a in topo.axles:
         ch += [Channel(f"fz_{a.name}_{s}_n", "N", "tire_load", f"/tire_load/{a.part}/{a.label}/{s}",
                        "+ = compression", part=a.part, axle=a.label, side=s) for s in topo.sides]
+    if topo.tank:
+        ch += [Channel(name, unit, "tank", f"/tank/{name}", sign, part="trailer") for name, unit, sign in TANK_CHANNELS]
     return tuple(ch)
+
+
+# the sloshing kernel's values (vehicle/sloshing.py SLOSH_STATE): column, unit, sign convention
+TANK_CHANNELS = (
+    ("tank_ay_g", G_UNIT, "A_l: the tank axis's horizontal acceleration normal to the trailer heading, + = left"),
+    ("tank_surface_angle_deg", "deg", "free surface against the tank, + = liquid moved to the left"),
+    ("tank_cg_y_m", "m", "liquid CG shift in the tank's frame, + = left"),
+    ("tank_cg_z_m", "m", "liquid CG shift in the tank's frame, + = up"),
+    ("tank_moment_arm_m", "m", "M_xl / W_l, + = about the trailer's +x (towards left side up)"),
+    ("tank_delta_inertia_kg_m2", "kg m^2", "Delta I_x of eq. 63 about the roll centre"))
 
 
 def valve_channel(channels, valve):

@@ -43,7 +43,8 @@ def build(sc):
     v = sc["vehicle"]
     speed, path = scenario_path(sc)
     sim = VehicleSim(tractor_suspension=v["tractor_suspension"], trailer_suspension=v["trailer_suspension"],
-                     failure=scenario_failure(sc), path=path, speed=speed, parameters=scenario_parameters(sc))
+                     failure=scenario_failure(sc), path=path, speed=speed, parameters=scenario_parameters(sc),
+                     trailer=v["trailer"])
     sim.set_speed(speed)
     return sim, path, speed
 
@@ -107,6 +108,7 @@ def simulate(sc, progress=True):
     i_valve = [at[CH.valve_channel(channels, v).name] for v in topo.valves]
     i_unit = {u: [at[CH.one(channels, g, part=u).name] for g in ("roll", "roll_rate", "pitch", "ay", "ltr")]
               for u in units}
+    i_tank = [at[name] for name, _, _ in CH.TANK_CHANNELS] if topo.tank else []
     roll_i = {u: i[0] for u, i in i_unit.items()}
     ltr_i = {u: i[4] for u, i in i_unit.items()}
     rec = np.full((n_samples + 1, len(channels)), np.nan)
@@ -174,6 +176,10 @@ def simulate(sc, progress=True):
         row[i_valve] = net.valve_flows
         row[i_fz] = fz
         row[at["tilt_ay_g"]] = -m.opt.gravity[1] / -m.opt.gravity[2]
+        if i_tank:
+            st = sim.sloshing_state()
+            row[i_tank] = (st["lateral_accel_g"], math.degrees(st["alpha"]), st["y_shift"], st["z_shift"],
+                           st["arm"], st["delta_inertia"])
         n = k + 1
         if bar is not None:
             bar.update(1)

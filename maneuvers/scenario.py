@@ -1,6 +1,7 @@
 """Scenario files (TOML): what to simulate, validated field by field against a schema of defaults and ranges.
 
     [vehicle]   tractor_suspension = "oe" | "balanced";  trailer_suspension = "oe" | "balanced"
+                trailer = "van" | "tank"  (the 53-ft van, or the tank semitrailer of [tank_trailer]: fill, ...)
                 load = "empty" | "half" | "full"  (or payload_kg = number);  payload_offset_m (+ = left)
     [maneuver]  kind = "lane_change" | "steady_cornering" | "tilt_table";  speed_mph;  duration_s
                 lane_change: offset_m (3.66), transition_m (0 = the length giving 0.15 g, paths.py), lead_in_m
@@ -40,7 +41,7 @@ import numpy as np
 from semiroll.parameters import ParameterError, resolve_path
 from semiroll.pneumatics.layout import BORE, Failures, unit_layout
 from semiroll.pneumatics.units import FT, IN, MPH
-from semiroll.vehicle.parameters import SCENARIO_PARTS, Parameters
+from semiroll.vehicle.parameters import SCENARIO_PARTS, TRAILERS, Parameters
 
 from .paths import lane_change, steady_cornering
 
@@ -57,6 +58,7 @@ CHOICES = {
     "vehicle.tractor_suspension": ("oe", "balanced"),
     "vehicle.trailer_suspension": ("oe", "balanced"),
     "vehicle.load": ("empty", "half", "full", "custom"),
+    "vehicle.trailer": TRAILERS,
     "maneuver.kind": ("lane_change", "steady_cornering", "tilt_table"),
     "maneuver.direction": ("left", "right"),
     "failure.kind": ("none", "blocked_valve", "bent_rod", "leak"),
@@ -67,7 +69,7 @@ CHOICES = {
 SCHEMA = {
     "vehicle": {"tractor_suspension": ("balanced", None), "trailer_suspension": ("balanced", None),
                 "load": ("full", None), "payload_kg": (-1.0, (-1.0, 30000.0)),
-                "payload_offset_m": (0.0, (-1.0, 1.0))},
+                "payload_offset_m": (0.0, (-1.0, 1.0)), "trailer": ("van", None)},
     "maneuver": {"kind": ("lane_change", None), "speed_mph": (35.0, (5.0, 70.0)), "duration_s": (20.0, (1.0, 600.0)),
                  "offset_m": (3.66, (-10.0, 10.0)), "transition_m": (0.0, (0.0, 500.0)),
                  "lead_in_m": (60.0, (10.0, 2000.0)),
@@ -217,6 +219,7 @@ def resolve(data=None, overrides=(), what="the scenario"):
     out = {section: {k: check_field(section, k, data.get(section, {}).get(k, d)) for k, (d, _) in fields.items()}
            for section, fields in SCHEMA.items()}
     _check_payload(out["vehicle"], data.get("vehicle", {}))
+    _check_tank(out["vehicle"], data.get("vehicle", {}))
     _check_trace_rate(out["output"]["trace_hz"])
     _check_failure(out, data.get("failure", {}))
     parts = {section: data[section] for section in SCENARIO_PARTS if section in data}
@@ -235,6 +238,18 @@ def _check_payload(v, given):
         v["load"] = "custom"
     elif v["load"] == "custom":
         raise ScenarioError("vehicle.load = 'custom' needs vehicle.payload_kg (kg, 0..30000)")
+
+
+def _check_tank(v, given):
+    """The tank trailer carries its liquid (tank_trailer.fill), not the van's payload: a payload field given with it
+    has no effect (ScenarioWarning)."""
+    if v["trailer"] != "tank":
+        return
+    for key in ("load", "payload_kg", "payload_offset_m"):
+        if key in given:
+            warnings.warn(ScenarioWarning(f"vehicle.{key} = {_show(given[key])} is ignored: vehicle.trailer = 'tank' "
+                                          f"carries its liquid (tank_trailer.fill), not the van's payload"),
+                          stacklevel=3)
 
 
 def _check_trace_rate(hz):
@@ -367,8 +382,8 @@ def scenario_parameters(sc):
 
 
 def scenario_vehicle(sc):
-    """The Vehicle (parameter set with its payload) of a resolved scenario."""
-    return scenario_parameters(sc).vehicle()
+    """The Vehicle (parameter set with its payload) of a resolved scenario (the van or the tank trailer)."""
+    return scenario_parameters(sc).vehicle(sc["vehicle"]["trailer"])
 
 
 def scenario_path(sc):

@@ -34,7 +34,7 @@ from pathlib import Path
 
 # unit token in a key -> unit as written in reports
 UNITS = {
-    "kg": "kg", "m": "m", "m2": "m^2", "m3": "m^3", "kg_m2": "kg m^2", "n": "N", "n_per_m": "N/m",
+    "kg": "kg", "m": "m", "m2": "m^2", "m3": "m^3", "kg_m2": "kg m^2", "kg_per_m3": "kg/m^3", "n": "N", "n_per_m": "N/m",
     "n_s_per_m": "N s/m", "nm_per_rad": "N m/rad", "nm_s_per_rad": "N m s/rad", "rad": "rad", "rad_per_s": "rad/s",
     "rad_per_m_s": "rad/(m s)", "m_per_s": "m/s", "s": "s", "per_s": "1/s", "per_s2": "1/s^2", "pa": "Pa", "k": "K", "w_per_k": "W/K",
     "j_per_kg_k": "J/(kg K)",

@@ -5,6 +5,7 @@ Python in the loop. The physics is in the parts' modules:
                     airspring rig), spring/damper/auxiliary-roll forces on the axles
     tire.py         contact on the road (road.py), slip lag, TMeasy, rolling resistance, forces on the wheels
     fifth_wheel.py  roll lash torque
+    sloshing.py     the tank trailer's quasi-static liquid shift: overturning moment and roll-inertia change
     driver.py       path following (pure pursuit) and the knuckle torques
     powertrain.py   PI speed control by drive torque
 
@@ -17,7 +18,7 @@ import numba as nb
 import numpy as np
 from numba import types
 
-from . import driver, fifth_wheel, native, powertrain, suspension, tire
+from . import driver, fifth_wheel, native, powertrain, sloshing, suspension, tire
 
 CONTEXT = np.dtype([(name, np.int64) for name in (
     # mjData word offsets (native.mjdata_layout) and the struct's span in words
@@ -27,16 +28,16 @@ CONTEXT = np.dtype([(name, np.int64) for name in (
     # pneumatic network arrays (address, size)
     *native.NETWORK_FIELDS,
     # parameter records (addresses)
-    "axles", "valves", "wheels", "tire", "road", "road_n", "fifth_wheel", "driver", "powertrain",
+    "axles", "valves", "wheels", "tire", "road", "road_n", "fifth_wheel", "driver", "powertrain", "sloshing",
     "path_x", "path_y", "path_psi", "path_n",
     # state blocks inside the STATE buffer (addresses)
-    "clock", "wheel_state", "heights", "rates", "forces", "deflections", "driver_state", "powertrain_state")])
+    "clock", "wheel_state", "heights", "rates", "forces", "deflections", "driver_state", "powertrain_state", "slosh_state")])
 CONTEXT_T = native.record_type(CONTEXT)
 # the STATE buffer (float64 words): block name -> (record dtype or None for plain floats, count per unit of size)
 STATE = (("clock", suspension.CLOCK, "one"), ("wheel_state", tire.WHEEL_STATE, "n_wheels"),
          ("heights", None, "n_springs"), ("rates", None, "n_springs"), ("forces", None, "n_springs"),
          ("deflections", None, "n_valves"), ("driver_state", driver.DRIVER_STATE, "one"),
-         ("powertrain_state", powertrain.POWERTRAIN_STATE, "one"))
+         ("powertrain_state", powertrain.POWERTRAIN_STATE, "one"), ("slosh_state", sloshing.SLOSH_STATE, "one"))
 
 
 def state_layout(sizes):
@@ -85,6 +86,8 @@ def vehicle_passive(m, d):
     deflections = native.as_array(ctx.deflections, ctx.n_valves, np.float64)
     dstate = native.as_records(ctx.driver_state, 1, driver.DRIVER_STATE_T)[0]
     pstate = native.as_records(ctx.powertrain_state, 1, powertrain.POWERTRAIN_STATE_T)[0]
+    slosh = native.as_records(ctx.sloshing, 1, sloshing.SLOSH_T)[0]
+    slosh_state = native.as_records(ctx.slosh_state, 1, sloshing.SLOSH_STATE_T)[0]
 
     dt = t - clock.last_t
     suspension.airspring_kinematics(axles, qpos, qvel, heights, rates)
@@ -95,6 +98,7 @@ def vehicle_passive(m, d):
     suspension.axle_forces(axles, qpos, qvel, forces, qfrc)
     tire.wheel_forces(wheels, tire_par, road, wheel_state, xpos, xmat, scom, cvel, cdof, qfrc, dt)
     fifth_wheel.lash_torque(fw, qpos, qvel, qfrc)
+    sloshing.sloshing_torque(slosh, slosh_state, xpos, xmat, scom, cvel, cdof, qfrc, dt)
     if drv.enabled == 1:
         ox, oy, heading, speed = driver.tractor_motion(drv, xpos, xmat, scom, cvel)
         if dt > 0.0:

@@ -8,7 +8,9 @@ Topology (ISO 8855 axes; tractor origin on the ground under the steer axle, trai
                             +-- trailer_payload (welded)
                             +-- trailer_a1, trailer_a2 (bounce, roll) -- 4 wheels each (spin)
 
-18 wheels, each its own body and spin joint at its own lateral position. Every physical number comes from the
+The trailer is the 53-ft van (trailer_body.toml; the payload a block over its deck) or the tank semitrailer
+(vehicle.trailer = "tank", tank_trailer.toml: the payload body is the liquid at its static CG, and a site marks the
+tank's axis for the sloshing kernel, vehicle/sloshing.py). 18 wheels, each its own body and spin joint at its own lateral position. Every physical number comes from the
 parameter set (parameters/*.toml through vehicle/parameters.py and vehicle/tire.py): masses, inertias, positions,
 the fifth-wheel site and disc, the trailer box and payload block. The XML files hold structure (bodies, the free
 joint, the site) and the cab's looks, and no number that the model sets. Axles sit at the static loaded tire radius
@@ -28,6 +30,7 @@ from semiroll.resources import mjcf_dir
 
 from .fifth_wheel import FifthWheel
 from .parameters import Vehicle, Wheel
+from .sloshing import TANK_SITE
 from .statics import static_loads
 from .tire import TireParams
 
@@ -83,10 +86,61 @@ def _add_axle(parent, name, x, z, track, mass, wheel, tire, duals, steer_lock=No
     return axle
 
 
+def _van_body(tb, pb, v):
+    """The van's tare body (trailer_body.toml) and its payload block (payload.toml) on bodies tb and pb."""
+    r, pl = v.trailer, v.payload
+    # tare inertia: a uniform box (length x width x height, trailer_body.toml) about the tare CG
+    # (the seed gives none)
+    Lx, Ly, Lz = r.length, r.body.box_width, r.body.box_height
+    it = r.tare_mass / 12.0
+    _inertial(tb, r.tare_mass, (-r.tare_cg_x, 0, r.tare_cg_z - r.kingpin_z),
+              (it * (Ly ** 2 + Lz ** 2), it * (Lx ** 2 + Lz ** 2), it * (Lx ** 2 + Ly ** 2)))
+    box_x = 0.5 * r.length - r.kingpin_setback      # box centre behind the kingpin
+    tb.add_geom(name="trailer_box", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.5 * Lx, 0.5 * Ly, 0.5 * Lz],
+                pos=[-box_x, 0, r.body.floor_z + 0.5 * Lz - r.kingpin_z], rgba=[0.85, 0.85, 0.85, 0.6], **LOOKS)
+    # payload: uniform solid block over the deck, from the floor to twice its CG height above it
+    h = 2.0 * (pl.cg_z - r.body.floor_z)
+    if h <= 0.0:
+        raise ValueError(f"payload.cg_z = {pl.cg_z:g} m is out of range: it must lie above the trailer floor "
+                         f"(trailer_body.floor_z = {r.body.floor_z:g} m)")
+    px, py = r.length - pl.length_clearance, pl.width
+    pb.pos = [-v.payload_cg_x, pl.lateral_offset, pl.cg_z - r.kingpin_z]
+    ip = pl.mass / 12.0
+    _inertial(pb, max(pl.mass, 1e-6), (0, 0, 0), (ip * (py ** 2 + h ** 2) + 1e-6, ip * (px ** 2 + h ** 2) + 1e-6,
+                                                 ip * (px ** 2 + py ** 2) + 1e-6))
+    pb.add_geom(name="trailer_payload_box", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.5 * px, 0.5 * py, 0.5 * h],
+                rgba=[0.8, 0.6, 0.3, 0.5], **LOOKS)
+
+
+def _tank_body(tb, pb, tank, z_axle):
+    """The tank trailer's tare body, tank and liquid (tank_trailer.toml, vehicle/tank_trailer.py) on bodies tb and
+    pb: the tank's bottom `tank_bottom_above_axle` above the axles' design height z_axle (m), the liquid a rigid
+    body at its static CG with the segment's inertia, a site on the tank's axis at mid-length for the sloshing
+    kernel (vehicle/sloshing.py)."""
+    R, L, kz = tank.tank_radius, tank.tank_length, tank.kingpin_z
+    z_bottom = z_axle + tank.tank_bottom_above_axle
+    axis = [-tank.tank_x, 0.0, z_bottom + R - kz]
+    _inertial(tb, tank.tare_mass, (-tank.tare_cg_x, 0, axis[2] + tank.tare_cg_above_axis),
+              (tank.roll_inertia, tank.pitch_inertia, tank.yaw_inertia))
+    along_x = [math.cos(math.pi / 4), 0.0, math.sin(math.pi / 4), 0.0]     # a cylinder's z axis turned onto x
+    tb.add_geom(name="trailer_tank", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[R, 0.5 * L, 0], pos=axis,
+                quat=along_x, rgba=[0.75, 0.78, 0.8, 0.4], **LOOKS)
+    tb.add_site(name=TANK_SITE, pos=axis)
+    liquid = tank.liquid
+    pb.pos = [-tank.tank_x, 0.0, z_bottom + liquid.cg_height - kz]
+    _inertial(pb, max(liquid.mass, 1e-6), (0, 0, 0), (liquid.roll_inertia + 1e-6, liquid.pitch_inertia + 1e-6,
+                                                     liquid.yaw_inertia + 1e-6))
+    if liquid.mass > 0.0:          # looks: a block from the bottom to the level, as wide as the surface or the tank
+        width = 2.0 * math.sqrt(max(liquid.level * (2 * R - liquid.level), 0.0)) if liquid.level < R else 2 * R
+        pb.add_geom(name="trailer_liquid", type=mujoco.mjtGeom.mjGEOM_BOX,
+                    size=[0.5 * L, 0.5 * width, 0.5 * liquid.level],
+                    pos=[0.0, 0.0, 0.5 * liquid.level - liquid.cg_height], rgba=[0.2, 0.4, 0.8, 0.5], **LOOKS)
+
+
 def build_spec(v: Vehicle = Vehicle(), wheel: Wheel = Wheel(), tire: TireParams = TireParams(),
                fifth_wheel: FifthWheel = FIFTH_WHEEL):
     """MjSpec of the whole combination at its design ride height."""
-    t, r, pl = v.tractor, v.trailer, v.payload
+    t, r = v.tractor, v.trailer
     loads = static_loads(v)
     spec = mujoco.MjSpec.from_file(str(MJCF / "tractor.xml"))
     spec.modelname = "tractor_semitrailer"
@@ -107,35 +161,19 @@ def build_spec(v: Vehicle = Vehicle(), wheel: Wheel = Wheel(), tire: TireParams 
     trl = mujoco.MjSpec.from_file(str(MJCF / "trailer.xml"))
     spec.site("fifth_wheel").attach_body(trl.body("body"), "trailer_", "")
     tb = spec.body("trailer_body")
-    # tare inertia: a uniform box (length x width x height, trailer_body.toml) about the tare CG
-    # (the seed gives none)
-    Lx, Ly, Lz = r.length, r.body.box_width, r.body.box_height
-    it = r.tare_mass / 12.0
-    _inertial(tb, r.tare_mass, (-r.tare_cg_x, 0, r.tare_cg_z - r.kingpin_z),
-              (it * (Ly ** 2 + Lz ** 2), it * (Lx ** 2 + Lz ** 2), it * (Lx ** 2 + Ly ** 2)))
-    box_x = 0.5 * r.length - r.kingpin_setback      # box centre behind the kingpin
-    tb.add_geom(name="trailer_box", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.5 * Lx, 0.5 * Ly, 0.5 * Lz],
-                pos=[-box_x, 0, r.body.floor_z + 0.5 * Lz - r.kingpin_z], rgba=[0.85, 0.85, 0.85, 0.6], **LOOKS)
+    pb = spec.body("trailer_payload")
+    for k, key in enumerate(("trailer_a1", "trailer_a2")):
+        z_axle[key] = tire.radius - loads.axle[key] / (4 * tire.vertical_stiffness)
+    if r.tank is None:
+        _van_body(tb, pb, v)
+    else:
+        _tank_body(tb, pb, r.tank, 0.5 * (z_axle["trailer_a1"] + z_axle["trailer_a2"]))
     for name, axis, rng in (("yaw", [0, 0, 1], fifth_wheel.yaw_range), ("pitch", [0, 1, 0], fifth_wheel.pitch_range)):
         tb.add_joint(name=f"fifth_wheel_{name}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=axis,
                      range=list(rng), limited=mujoco.mjtLimited.mjLIMITED_TRUE)
     tb.add_joint(name="fifth_wheel_roll", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[1, 0, 0],
                  limited=mujoco.mjtLimited.mjLIMITED_FALSE)
-    pb = spec.body("trailer_payload")
-    # payload: uniform solid block over the deck, from the floor to twice its CG height above it
-    h = 2.0 * (pl.cg_z - r.body.floor_z)
-    if h <= 0.0:
-        raise ValueError(f"payload.cg_z = {pl.cg_z:g} m is out of range: it must lie above the trailer floor "
-                         f"(trailer_body.floor_z = {r.body.floor_z:g} m)")
-    px, py = r.length - pl.length_clearance, pl.width
-    pb.pos = [-v.payload_cg_x, pl.lateral_offset, pl.cg_z - r.kingpin_z]
-    ip = pl.mass / 12.0
-    _inertial(pb, max(pl.mass, 1e-6), (0, 0, 0), (ip * (py ** 2 + h ** 2) + 1e-6, ip * (px ** 2 + h ** 2) + 1e-6,
-                                                 ip * (px ** 2 + py ** 2) + 1e-6))
-    pb.add_geom(name="trailer_payload_box", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.5 * px, 0.5 * py, 0.5 * h],
-                rgba=[0.8, 0.6, 0.3, 0.5], **LOOKS)
     for k, key in enumerate(("trailer_a1", "trailer_a2")):
-        z_axle[key] = tire.radius - loads.axle[key] / (4 * tire.vertical_stiffness)
         _add_axle(tb, key, -r.axle_x[k], z_axle[key] - r.kingpin_z, r.track, r.unsprung_mass[k], wheel, tire,
                   duals=True)
     return spec

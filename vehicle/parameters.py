@@ -7,6 +7,8 @@ dataclasses they load into and the composition the rest of the code reads:
     Tractor  = tractor_body + steer_suspension + drive_suspension   (read as before: tractor.sprung_mass,
     Trailer  = trailer_body + trailer_suspension                      tractor.unsprung_mass per axle, ...)
     Vehicle  = Tractor + Trailer + Payload
+               (a tank trailer, vehicle.trailer = "tank": Trailer(tank_trailer + trailer_suspension), the payload
+               its liquid, the tractor's fifth wheel at the tank trailer's kingpin height; Parameters.vehicle)
     Parameters = every part, by its file name: the set a scenario overrides by path ("tire.vertical_stiffness")
 
 Longitudinal positions x are measured rearward: tractor values from the steer axle, trailer values from the
@@ -15,7 +17,7 @@ kingpin. Heights z are above the ground at design ride height.
 import dataclasses
 from dataclasses import dataclass, field
 
-from semiroll.parameters import apply_overrides, load, resolved, sourced
+from semiroll.parameters import apply_overrides, entries, load, resolved, sourced
 from semiroll.pneumatics.airspring import TRACTOR_AIRSPRING, TRAILER_AIRSPRING, AirspringType
 from semiroll.pneumatics.check_valve import CheckValveType
 from semiroll.pneumatics.gas import Gas
@@ -25,6 +27,7 @@ from semiroll.pneumatics.leveling_valve import BALANCED_VALVE, OE_VALVE, ValveSh
 from .driver import DriverParams
 from .fifth_wheel import FifthWheel
 from .powertrain import PowertrainParams
+from .tank_trailer import TankTrailer
 from .tire import TireParams
 
 
@@ -107,9 +110,15 @@ class Tractor:
 
 @dataclass(frozen=True)
 class Trailer:
-    """The trailer's parts; the flat names (tare_mass, damping, unsprung_mass per axle, ...) read them."""
+    """The trailer's parts; the flat names (tare_mass, damping, unsprung_mass per axle, ...) read them. The body is
+    the van's TrailerBody or a TankTrailer (vehicle/tank_trailer.py)."""
     body: TrailerBody = field(default_factory=TrailerBody)
     suspension: AirSuspension = TRAILER_SUSPENSION
+
+    @property
+    def tank(self):
+        """The TankTrailer of a tank trailer, None for the van."""
+        return self.body if isinstance(self.body, TankTrailer) else None
 
     @property
     def unsprung_mass(self):
@@ -155,6 +164,7 @@ _alias(Trailer, "body", ("tare_mass", "tare_cg_x", "tare_cg_z", "kingpin_z", "ki
                          "track"))
 _alias(Trailer, "suspension", ("damping", "damper_spacing", "airspring_spacing", "airspring_motion_ratio"))
 
+PAYLOAD_MAX_KG = entries("payload")["mass"].range[1]
 PAYLOAD_KG = {"empty": 0.0, "half": Payload().half_load_mass, "full": Payload().mass}   # seed Table 6-1
 
 
@@ -176,7 +186,10 @@ class Vehicle:
 
     @property
     def payload_cg_x(self):
-        """Uniform payload over the deck: centre of the box, measured from the kingpin (seed Table 6-1)."""
+        """Uniform payload over the deck: centre of the box, measured from the kingpin (seed Table 6-1); a tank
+        trailer's liquid: the tank's mid-length."""
+        if self.trailer.tank is not None:
+            return self.trailer.tank.tank_x
         return 0.5 * self.trailer.length - self.trailer.kingpin_setback
 
 
@@ -216,13 +229,29 @@ class Parameters:
     trailer_airspring: AirspringType = TRAILER_AIRSPRING
     oe_leveling_valve: ValveShape = OE_VALVE
     balanced_leveling_valve: ValveShape = BALANCED_VALVE
+    tank_trailer: TankTrailer = field(default_factory=TankTrailer)
 
     def __post_init__(self):
-        self.vehicle()          # the composition's own cross-checks
+        for trailer in TRAILERS:
+            self.vehicle(trailer)          # the compositions' own cross-checks
 
-    def vehicle(self):
-        return Vehicle(Tractor(self.tractor_body, self.steer_suspension, self.drive_suspension),
-                       Trailer(self.trailer_body, self.trailer_suspension), self.payload)
+    def vehicle(self, trailer="van"):
+        """The Vehicle with the van ("van": trailer_body, payload) or the tank semitrailer ("tank": tank_trailer,
+        its liquid as the payload, the tractor's fifth wheel raised or lowered to the tank trailer's kingpin)."""
+        if trailer not in TRAILERS:
+            raise ValueError(f"vehicle.trailer = {trailer!r} is not known: valid values are {list(TRAILERS)}")
+        tractor_body, body, payload = self.tractor_body, self.trailer_body, self.payload
+        if trailer == "tank":
+            body = self.tank_trailer
+            tractor_body = dataclasses.replace(tractor_body, fifth_wheel_z=body.kingpin_z)
+            liquid = body.liquid.mass
+            if liquid > PAYLOAD_MAX_KG:
+                raise ValueError(f"tank_trailer.fill = {body.fill:g} of liquid_density = {body.liquid_density:g} "
+                                 f"kg/m^3 is {liquid:.0f} kg of liquid, more than the {PAYLOAD_MAX_KG:g} kg a "
+                                 f"payload may weigh (payload.toml mass range)")
+            payload = dataclasses.replace(payload, mass=liquid, lateral_offset=0.0)
+        return Vehicle(Tractor(tractor_body, self.steer_suspension, self.drive_suspension),
+                       Trailer(body, self.trailer_suspension), payload)
 
     def pneumatics(self):
         """The pneumatic component parameters (pneumatics/layout.py PneumaticParts) of this set."""
@@ -237,6 +266,7 @@ class Parameters:
         return resolved(self)
 
 
+TRAILERS = ("van", "tank")      # scenario vehicle.trailer: the semitrailer the tractor pulls
 Parameters.PARTS = tuple(f.name for f in dataclasses.fields(Parameters))
 # the parts a scenario may override: every one (VehicleSim packs them all into its context records)
 SCENARIO_PARTS = Parameters.PARTS

@@ -18,6 +18,7 @@ from .model import build_model
 from .parameters import Parameters
 from .powertrain import pack_powertrain
 from .road import FlatRoad
+from .sloshing import pack_sloshing
 from .statics import static_loads
 from .suspension import pack_axles, pack_valves
 from .tire import pack_tire, pack_wheels
@@ -30,12 +31,13 @@ MJDATA_FIELDS = {"qpos": "qpos", "qvel": "qvel", "qfrc": "qfrc_passive", "xpos":
 
 class VehicleSim:
     def __init__(self, vehicle=None, tractor_suspension="balanced", trailer_suspension="balanced",
-                 failure=None, path=None, speed=None, parameters=Parameters(), road=FlatRoad()):
-        """parameters (vehicle/parameters.py Parameters): every part; vehicle (Vehicle), if given, replaces its
-        tractor, trailer and payload. path (maneuvers.paths.Path) and speed (m/s): the driver follows the path at
+                 failure=None, path=None, speed=None, parameters=Parameters(), road=FlatRoad(), trailer="van"):
+        """parameters (vehicle/parameters.py Parameters): every part; trailer: "van" or "tank" (the tank semitrailer
+        of parameters.tank_trailer, Parameters.vehicle); vehicle (Vehicle), if given, replaces its tractor, trailer
+        and payload. path (maneuvers.paths.Path) and speed (m/s): the driver follows the path at
         that speed; without a path no steering or drive torque is applied. road: the surface under the tires
         (vehicle/road.py)."""
-        vehicle = parameters.vehicle() if vehicle is None else vehicle
+        vehicle = parameters.vehicle(trailer) if vehicle is None else vehicle
         parts = parameters.pneumatics()
         self.vehicle, self.parameters = vehicle, parameters
         self.tire = tire = parameters.tire
@@ -68,6 +70,7 @@ class VehicleSim:
                                   path.ds if enabled else 1.0),
             "powertrain": pack_powertrain(topo, parameters.powertrain, 0.0 if speed is None else float(speed),
                                           tire.radius, float(m.body_mass.sum())),
+            "sloshing": pack_sloshing(m, vehicle.trailer.tank),
         }
         if path is None:
             self.path_xy = (np.zeros(1), np.zeros(1), np.zeros(1))
@@ -133,6 +136,11 @@ class VehicleSim:
     def spring_heights(self):
         """Airspring heights (m) the callback last used, in the network's spring order."""
         return self.state["heights"].copy()
+
+    def sloshing_state(self):
+        """The sloshing kernel's last values (a SLOSH_STATE record, vehicle/sloshing.py; zeros for a van or with
+        sloshing off)."""
+        return self.state["slosh_state"][0].copy()
 
     def spring_forces(self):
         """Airspring forces (N, eq. 16) the callback last applied, in the network's spring order."""
