@@ -1,5 +1,5 @@
 """The tank trailer's liquid (vehicle/tank_trailer.py) and the quasi-static sloshing kernel (vehicle/sloshing.py,
-seed eq. 59-64) against independent geometry: the liquid cross-section as a polygon (a 20,000-gon circle clipped by
+seed eq. 59-64) against independent geometry: the liquid cross-section as a polygon (a 6,000-gon circle clipped by
 the free-surface half-plane) whose area, centroid and second moments come from the shoelace formulas; the seed's
 Appendix D code and Table 8-2; the kernel's moment in the vehicle against eq. 62 by hand."""
 import math
@@ -16,21 +16,20 @@ from semiroll.vehicle.tank_trailer import TankTrailer, half_angle, liquid_segmen
 
 TANK = TankTrailer()
 R = TANK.tank_radius
-N_POLY = 20000
+N_POLY = 6000
 
 
 def _clip(poly, ny, nz, offset):
-    """The part of polygon `poly` (k x 2: y, z) with ny y + nz z <= offset (Sutherland-Hodgman, one plane)."""
-    out = []
-    k = len(poly)
-    side = poly @ np.array([ny, nz]) - offset
-    for i in range(k):
-        p, q, sp, sq = poly[i], poly[(i + 1) % k], side[i], side[(i + 1) % k]
-        if sp <= 0:
-            out.append(p)
-        if sp * sq < 0:
-            out.append(p + (q - p) * sp / (sp - sq))
-    return np.array(out)
+    """The part of polygon `poly` (k x 2: y, z) with ny y + nz z <= offset (Sutherland-Hodgman for one plane,
+    vectorised: each vertex kept if inside, followed by its edge's crossing point if the edge crosses)."""
+    nxt = np.roll(poly, -1, axis=0)
+    sp = poly @ np.array([ny, nz]) - offset
+    sq = np.roll(sp, -1)
+    cross = sp * sq < 0
+    t = np.where(cross, sp / np.where(cross, sp - sq, 1.0), 0.0)
+    candidates = np.stack([poly, poly + (nxt - poly) * t[:, None]], axis=1)     # (k, 2, 2): vertex, crossing
+    keep = np.stack([sp <= 0, cross], axis=1)
+    return candidates[keep]
 
 
 def _moments(poly):
