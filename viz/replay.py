@@ -226,7 +226,7 @@ def write_rrd(run_dir, path=None, name=None):
     poses = pq.read_table(_require(run_dir / "poses.parquet"))
     sc = load(_require(run_dir / "scenario.toml"))
     p = scenario_parameters(sc)            # the run's parameters: the model is the one that ran
-    _, m = build_model(p.vehicle(), wheel=p.wheel, tire=p.tire, fifth_wheel=p.fifth_wheel)
+    _, m = build_model(p.vehicle(sc["vehicle"]["trailer"]), wheel=p.wheel, tire=p.tire, fifth_wheel=p.fifth_wheel)
     if poses.num_columns - 1 != m.nq:
         raise ReplayError(f"{run_dir / 'poses.parquet'} has {poses.num_columns - 1} qpos columns but the model of "
                           f"{run_dir / 'scenario.toml'} has nq = {m.nq}")

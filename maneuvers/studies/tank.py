@@ -6,7 +6,8 @@ sloshing of vehicle/sloshing.py (eq. 59-64), and beside it the same runs with th
 Set-up. The seed names the lateral acceleration (0.14 g) but not the speed or radius of its tank runs; its other
 chapter-8 runs (§8.3.1) and chapter 6 turn on R = 262.5 ft, so this study does too, at the speed that gives 0.14 g
 there: v = sqrt(0.14 g0 R) = 10.48 m/s = 23.45 mph. Base scenario scenarios/steady_cornering_28mph.toml (a 200-ft
-straight, then the circle to the left), vehicle.trailer = "tank", 40 s (quick: 60 % only, 12 s, sloshing on).
+straight, then the circle to the left), vehicle.trailer = "tank", 40 s (quick: 60 % only, a 50-ft straight, 8 s,
+sloshing on).
 
 Metrics per run, per unit (tractor, trailer): peak roll = max |roll| over the run (summary.json), steady roll =
 its mean over the last 20 %, peak roll rate = max |roll rate| of the trace (a backward difference of the roll at
@@ -39,7 +40,7 @@ AY_G = 0.14                             # seed §8.3.2
 RADIUS_FT = 262.5                       # seed §8.3.1 and chapter 6 (the tank runs' radius is not stated)
 SPEED_MPH = math.sqrt(AY_G * G0 * RADIUS_FT * FT) / MPH
 DURATION_S = 40.0
-QUICK = {"fills": (0.6,), "duration_s": 12.0}
+QUICK = {"fills": (0.6,), "duration_s": 8.0, "straight_ft": 50.0}   # the turn from 1.5 s, its roll peak ~5 s
 RATE_WINDOW_S = 0.1                     # moving mean of the roll rate before its peak is taken
 UNITS = ("tractor", "trailer")
 SEED_RANGE_PCT = (-19.0, -14.0)         # "The improvement in the roll angle ranges from 14% to 19%"
@@ -65,6 +66,8 @@ def run(study):
                "tank_trailer.sloshing": s} for s in sloshing for f in fills for t, r in CONFIGS]
     fixed = {"vehicle.trailer": "tank", "maneuver.speed_mph": SPEED_MPH, "maneuver.radius_ft": RADIUS_FT,
              "maneuver.duration_s": duration}
+    if study.quick:
+        fixed["maneuver.straight_ft"] = QUICK["straight_ft"]
     res = study.sweep("cornering", BASE, points=points, fixed=fixed)
     rows, traces = [], {}
     for p, status, summary in res:
@@ -189,6 +192,22 @@ def _claims(rows, fills):
         "text": (f"peak trailer roll over the fills {', '.join(f'{f:.0%}' for f in fills)}: {'; '.join(parts)}; "
                  f"seed: roll and roll rate grow with the fill (holds: strictly growing for both plumbings)"),
         "holds": bool(grows) if len(fills) > 1 else None}
+    shift = {m: {f: _reduction(rows, f, f"max_{m}") for f in fills} for m in ("cg_y_m", "moment_arm_m",
+                                                                                "delta_inertia_kg_m2")}
+    smaller = all(x is not None and x < 0 for d in shift.values() for x in d.values())
+    lateral = {cfg: [(_find(rows, f, cfg) or {}).get("max_cg_y_m") for f in fills] for cfg, _ in CONFIGS}
+    falls = all(None not in v and all(b < a for a, b in zip(v, v[1:])) for v in lateral.values())
+    c["ch8.tank_shift"] = {
+        "value": shift["cg_y_m"].get(0.6), "unit": "% (max lateral liquid-CG shift at 60 % fill, BA/BA vs OE/OE)",
+        "text": ("BA/BA vs OE/OE, max over the run: lateral CG shift " + ", ".join(
+                     f"{f:.0%} {_pct(shift['cg_y_m'][f])}" for f in fills)
+                 + "; effective moment arm " + ", ".join(f"{f:.0%} {_pct(shift['moment_arm_m'][f])}" for f in fills)
+                 + "; Delta I_x " + ", ".join(f"{f:.0%} {_pct(shift['delta_inertia_kg_m2'][f])}" for f in fills)
+                 + "; max lateral shift over the fills (m): " + "; ".join(
+                     f"{LABEL[cfg]}/{LABEL[cfg]} " + ", ".join("n/a" if x is None else f"{x:.3f}" for x in v)
+                     for cfg, v in lateral.items())
+                 + " (holds: BA smaller in all three at every fill, and the shift falling with the fill)"),
+        "holds": bool(smaller and falls) if len(fills) > 1 else None}
     return c
 
 
