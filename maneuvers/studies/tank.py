@@ -6,7 +6,7 @@ sloshing of vehicle/sloshing.py (eq. 59-64), and beside it the same runs with th
 Set-up. The seed names the lateral acceleration (0.14 g) but not the speed or radius of its tank runs; its other
 chapter-8 runs (§8.3.1) and chapter 6 turn on R = 262.5 ft, so this study does too, at the speed that gives 0.14 g
 there: v = sqrt(0.14 g0 R) = 10.48 m/s = 23.45 mph. Base scenario scenarios/steady_cornering_28mph.toml (a 200-ft
-straight, then the circle to the left), vehicle.trailer = "tank", 40 s (quick: 60 % only, a 50-ft straight, 8 s,
+straight, then the circle to the left), vehicle.trailer = "tank", 30 s (quick: 60 % only, a 50-ft straight, 8 s,
 sloshing on).
 
 Metrics per run, per unit (tractor, trailer): peak roll = max |roll| over the run (summary.json), steady roll =
@@ -39,7 +39,7 @@ LABEL = {"oe": "OE", "balanced": "BA"}
 AY_G = 0.14                             # seed §8.3.2
 RADIUS_FT = 262.5                       # seed §8.3.1 and chapter 6 (the tank runs' radius is not stated)
 SPEED_MPH = math.sqrt(AY_G * G0 * RADIUS_FT * FT) / MPH
-DURATION_S = 40.0
+DURATION_S = 30.0
 QUICK = {"fills": (0.6,), "duration_s": 8.0, "straight_ft": 50.0}   # the turn from 1.5 s, its roll peak ~5 s
 RATE_WINDOW_S = 0.1                     # moving mean of the roll rate before its peak is taken
 UNITS = ("tractor", "trailer")
