@@ -287,3 +287,25 @@ def test_scenario_fields():
         resolve({}, ["tank_trailer.liquid_density=1000", "tank_trailer.fill=1.0"])
     with pytest.warns(ScenarioWarning, match="vehicle.load = 'half' is ignored: vehicle.trailer = 'tank'"):
         resolve({"vehicle": {"trailer": "tank", "load": "half"}})
+
+
+def test_tank_checkpoint_restore_is_bit_identical():
+    """The kernel's previous velocities live in the run's state buffer: a restored checkpoint in a turn continues
+    bit for bit, the sloshing moment included."""
+    from semiroll.maneuvers.paths import steady_cornering
+    sim = VehicleSim(path=steady_cornering(80.0, 5.0, "left"), speed=10.5, trailer="tank")
+    sim.set_speed(10.5)
+    m, d = sim.model, sim.data
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    mujoco.mj_step(m, d, 2500)
+    s = np.empty(mujoco.mj_stateSize(m, spec))
+    mujoco.mj_getState(m, d, s, spec)
+    saved = (s, sim.net.save_state(), sim.out.copy())
+    mujoco.mj_step(m, d, 500)
+    a = (d.qpos.copy(), d.qvel.copy(), sim.net.st.copy(), sim.out.copy())
+    assert abs(sim.sloshing_state()["moment"]) > 1000.0          # N m: the liquid has moved outward
+    mujoco.mj_setState(m, d, saved[0], spec)
+    sim.net.restore_state(saved[1])
+    sim.out[:] = saved[2]
+    mujoco.mj_step(m, d, 500)
+    assert all(np.array_equal(x, y) for x, y in zip(a, (d.qpos, d.qvel, sim.net.st, sim.out)))
