@@ -242,11 +242,11 @@ def _check_payload(v, given):
 
 def _check_tank(v, given):
     """The tank trailer carries its liquid (tank_trailer.fill), not the van's payload: a payload field given with it
-    has no effect (ScenarioWarning)."""
+    away from its default has no effect (ScenarioWarning; a resolved scenario read back holds the defaults)."""
     if v["trailer"] != "tank":
         return
     for key in ("load", "payload_kg", "payload_offset_m"):
-        if key in given:
+        if key in given and given[key] != SCHEMA["vehicle"][key][0]:
             warnings.warn(ScenarioWarning(f"vehicle.{key} = {_show(given[key])} is ignored: vehicle.trailer = 'tank' "
                                           f"carries its liquid (tank_trailer.fill), not the van's payload"),
                           stacklevel=3)

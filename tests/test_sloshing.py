@@ -309,3 +309,14 @@ def test_tank_checkpoint_restore_is_bit_identical():
     sim.out[:] = saved[2]
     mujoco.mj_step(m, d, 500)
     assert all(np.array_equal(x, y) for x, y in zip(a, (d.qpos, d.qvel, sim.net.st, sim.out)))
+
+
+def test_a_resolved_tank_scenario_reads_back_without_warnings(tmp_path):
+    import warnings
+    from semiroll.maneuvers.scenario import dumps, load
+    sc = resolve({"vehicle": {"trailer": "tank"}, "tank_trailer": {"fill": 0.9, "sloshing": False}})
+    (tmp_path / "s.toml").write_text(dumps(sc))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        again = load(tmp_path / "s.toml")
+    assert again == sc and again["tank_trailer"] == {"fill": 0.9, "sloshing": False}
