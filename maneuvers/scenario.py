@@ -1,6 +1,7 @@
 """Scenario files (TOML): what to simulate, validated field by field against a schema of defaults and ranges.
 
     [vehicle]   tractor_suspension = "oe" | "balanced";  trailer_suspension = "oe" | "balanced"
+                trailer = "van" | "tank"  (the 53-ft van, or the tank semitrailer of [tank_trailer]: fill, ...)
                 load = "empty" | "half" | "full"  (or payload_kg = number);  payload_offset_m (+ = left)
     [maneuver]  kind = "lane_change" | "steady_cornering" | "tilt_table" | "ramp_steer";  speed_mph;  duration_s
                 lane_change: offset_m (3.66), transition_m (0 = the length giving 0.15 g, paths.py), lead_in_m;
@@ -45,7 +46,7 @@ import numpy as np
 from semiroll.parameters import ParameterError, resolve_path
 from semiroll.pneumatics.layout import BORE, Failures, unit_layout
 from semiroll.pneumatics.units import FT, G0, IN, MPH
-from semiroll.vehicle.parameters import SCENARIO_PARTS, Parameters
+from semiroll.vehicle.parameters import SCENARIO_PARTS, TRAILERS, Parameters
 
 from .paths import lane_change, lane_change_length, steady_cornering
 
@@ -62,6 +63,7 @@ CHOICES = {
     "vehicle.tractor_suspension": ("oe", "balanced"),
     "vehicle.trailer_suspension": ("oe", "balanced"),
     "vehicle.load": ("empty", "half", "full", "custom"),
+    "vehicle.trailer": TRAILERS,
     "maneuver.kind": ("lane_change", "steady_cornering", "tilt_table", "ramp_steer"),
     "maneuver.direction": ("left", "right"),
     "failure.kind": ("none", "blocked_valve", "bent_rod", "leak"),
@@ -72,7 +74,7 @@ CHOICES = {
 SCHEMA = {
     "vehicle": {"tractor_suspension": ("balanced", None), "trailer_suspension": ("balanced", None),
                 "load": ("full", None), "payload_kg": (-1.0, (-1.0, 30000.0)),
-                "payload_offset_m": (0.0, (-1.0, 1.0))},
+                "payload_offset_m": (0.0, (-1.0, 1.0)), "trailer": ("van", None)},
     "maneuver": {"kind": ("lane_change", None), "speed_mph": (35.0, (5.0, 70.0)), "duration_s": (20.0, (1.0, 600.0)),
                  "offset_m": (3.66, (-10.0, 10.0)), "transition_m": (0.0, (0.0, 500.0)),
                  "lead_in_m": (60.0, (10.0, 2000.0)),
@@ -224,6 +226,7 @@ def resolve(data=None, overrides=(), what="the scenario"):
     out = {section: {k: check_field(section, k, data.get(section, {}).get(k, d)) for k, (d, _) in fields.items()}
            for section, fields in SCHEMA.items()}
     _check_payload(out["vehicle"], data.get("vehicle", {}))
+    _check_tank(out["vehicle"], data.get("vehicle", {}))
     _check_trace_rate(out["output"]["trace_hz"])
     _check_lane_change(out["maneuver"], data.get("maneuver", {}))
     _check_failure(out, data.get("failure", {}))
@@ -268,6 +271,18 @@ def lane_change_geometry(mv, speed):
         else:
             offset = math.copysign(a * length ** 2 / (2 * math.pi * speed ** 2), offset)
     return offset, length
+
+
+def _check_tank(v, given):
+    """The tank trailer carries its liquid (tank_trailer.fill), not the van's payload: a payload field given with it
+    away from its default has no effect (ScenarioWarning; a resolved scenario read back holds the defaults)."""
+    if v["trailer"] != "tank":
+        return
+    for key in ("load", "payload_kg", "payload_offset_m"):
+        if key in given and given[key] != SCHEMA["vehicle"][key][0]:
+            warnings.warn(ScenarioWarning(f"vehicle.{key} = {_show(given[key])} is ignored: vehicle.trailer = 'tank' "
+                                          f"carries its liquid (tank_trailer.fill), not the van's payload"),
+                          stacklevel=3)
 
 
 def _check_trace_rate(hz):
@@ -408,8 +423,8 @@ def scenario_steer_ramp(sc):
 
 
 def scenario_vehicle(sc):
-    """The Vehicle (parameter set with its payload) of a resolved scenario."""
-    return scenario_parameters(sc).vehicle()
+    """The Vehicle (parameter set with its payload) of a resolved scenario (the van or the tank trailer)."""
+    return scenario_parameters(sc).vehicle(sc["vehicle"]["trailer"])
 
 
 def scenario_path(sc):

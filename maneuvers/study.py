@@ -32,7 +32,7 @@ from .store import check_out_dir, commit_run
 
 # command name -> module of maneuvers/studies/ (in the order `semiroll study all` runs them)
 STUDIES = {"roll-budget": "roll_budget", "ninedof": "ninedof", "ch6": "ch6", "sensitivity": "sensitivity",
-           "metrics": "metrics"}
+           "metrics": "metrics", "tank": "tank"}
 
 
 class StudyError(ValueError):
