@@ -10,7 +10,8 @@ one group shares unit and sign convention), sign convention and storage dtype, a
     steer             steer_deg                                deg          /steer
     path_error        path_error_m                             m            /path_error
     articulation      articulation_deg                         deg          /articulation
-    air               air_supplied_kg, air_exhausted_kg        kg           /air/supplied, /air/exhausted
+    air               air_supplied_kg, air_exhausted_kg,       kg           /air/supplied, /air/exhausted,
+                      air_leaked_kg                                         /air/leaked
     roll              <part>_roll_deg                          deg          /roll/<part>
     roll_rate         <part>_roll_rate_dps                     deg/s        /roll_rate/<part>
     pitch             <part>_pitch_deg                         deg          /pitch/<part>
@@ -134,7 +135,8 @@ def trace_channels(topo):
           Channel("path_error_m", "m", "path_error", "/path_error", "+ = front axle left of the path"),
           Channel("articulation_deg", "deg", "articulation", "/articulation", "+ = trailer yawed left of the tractor"),
           Channel("air_supplied_kg", "kg", "air", "/air/supplied", "cumulative, drawn from the tanks"),
-          Channel("air_exhausted_kg", "kg", "air", "/air/exhausted", "cumulative, vented by the valves")]
+          Channel("air_exhausted_kg", "kg", "air", "/air/exhausted", "cumulative, vented by the valves"),
+          Channel("air_leaked_kg", "kg", "air", "/air/leaked", "cumulative, vented by a leak (failure.kind = leak)")]
     for p in topo.parts:
         ch += [Channel(f"{p}_roll_deg", "deg", "roll", f"/roll/{p}", "+ = left side up", part=p),
                Channel(f"{p}_roll_rate_dps", "deg/s", "roll_rate", f"/roll_rate/{p}", "+ = left side rising", part=p),

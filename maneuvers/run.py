@@ -153,6 +153,7 @@ def simulate(sc, progress=True):
         row[at["articulation_deg"]] = math.degrees(d.qpos[yaw_q])
         row[at["air_supplied_kg"]] = float(net.check_supplied.sum())    # drawn from the tanks
         row[at["air_exhausted_kg"]] = float(net.valve_exhausted.sum())
+        row[at["air_leaked_kg"]] = float(net.leaked.sum())
         for u, b in units.items():
             roll, pitch = _roll_pitch(d.xmat[b])
             mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, b, vel6, 0)
@@ -255,6 +256,7 @@ def _summary(sc, channels, tr, status, wall):
     s["max_path_error_m"] = float(np.max(np.abs(tr["path_error_m"])))
     s["air_supplied_kg"] = float(tr["air_supplied_kg"][-1])
     s["air_exhausted_kg"] = float(tr["air_exhausted_kg"][-1])
+    s["air_leaked_kg"] = float(tr["air_leaked_kg"][-1])
     return s
 
 

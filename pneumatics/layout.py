@@ -316,6 +316,7 @@ def vehicle_layout(tractor="balanced", trailer="balanced", **kw):
 
 
 FAILURE_KINDS = ("blocked_valve", "bent_rod", "leak")
+LEAK_PREFIX = "leak@"          # a leak orifice's element name: LEAK_PREFIX + the node it vents
 
 
 def with_failure(layout, kind, where, size=None, failures=Failures()):
@@ -342,6 +343,6 @@ def with_failure(layout, kind, where, size=None, failures=Failures()):
         internal = [c.name for c in lay.chambers] + [s.name for s in lay.airsprings]
         require_choice("failure.where (node)", where, internal)
         area = failures.leak_area if size is None else require_positive("failure.size (leak area)", size, "m^2")
-        lay.elements.append(Orifice(where, "atm", area, "perry", name=f"leak@{where}"))
+        lay.elements.append(Orifice(where, "atm", area, "perry", name=LEAK_PREFIX + where))
     lay.name += f"+{kind}@{where}"
     return lay.validate()

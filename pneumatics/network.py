@@ -15,6 +15,7 @@ import numpy as np
 from . import solver as S
 from .gas import Gas
 from .layout import (
+    LEAK_PREFIX,
     ORIFICE_LAWS,
     CheckValve,
     Layout,
@@ -218,6 +219,7 @@ class Network:
         self._fill = np.array([k for k, d in enumerate(br) if d["kind"] == S.BR_FILL], np.int64)
         self._exhaust = np.array([k for k, d in enumerate(br) if d["kind"] == S.BR_EXHAUST], np.int64)
         self._check = np.array([k for k, d in enumerate(br) if d["kind"] == S.BR_CHECK], np.int64)
+        self._leak = np.array([k for k, d in enumerate(br) if d["name"].startswith(LEAK_PREFIX)], np.int64)
         self.initialized = False
 
     # ---------------------------------------------------------------------------------------------- set-up
@@ -407,6 +409,16 @@ class Network:
     @property
     def valve_exhausted(self):
         return self.v.br_cum[self._exhaust].copy()
+
+    @property
+    def leaked(self):
+        """Cumulative mass vented through each leak orifice of a failure (layout.with_failure), kg."""
+        return self.v.br_cum[self._leak].copy()
+
+    @property
+    def leak_flows(self):
+        """Flow out through each leak orifice, kg/s."""
+        return self.v.br_mdot[self._leak].copy()
 
     def set_boundary(self, name, p=None, T=None):
         j = self.boundary_names.index(name)

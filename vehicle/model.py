@@ -130,10 +130,22 @@ def build_spec(v: Vehicle = Vehicle(), wheel: Wheel = Wheel(), tire: TireParams 
     px, py = r.length - pl.length_clearance, pl.width
     pb.pos = [-v.payload_cg_x, pl.lateral_offset, pl.cg_z - r.kingpin_z]
     ip = pl.mass / 12.0
-    _inertial(pb, max(pl.mass, 1e-6), (0, 0, 0), (ip * (py ** 2 + h ** 2) + 1e-6, ip * (px ** 2 + h ** 2) + 1e-6,
-                                                 ip * (px ** 2 + py ** 2) + 1e-6))
-    pb.add_geom(name="trailer_payload_box", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.5 * px, 0.5 * py, 0.5 * h],
-                rgba=[0.8, 0.6, 0.3, 0.5], **LOOKS)
+    if pl.blocks == 1:
+        _inertial(pb, max(pl.mass, 1e-6), (0, 0, 0), (ip * (py ** 2 + h ** 2) + 1e-6, ip * (px ** 2 + h ** 2) + 1e-6,
+                                                     ip * (px ** 2 + py ** 2) + 1e-6))
+        pb.add_geom(name="trailer_payload_box", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.5 * px, 0.5 * py, 0.5 * h],
+                    rgba=[0.8, 0.6, 0.3, 0.5], **LOOKS)
+    else:
+        # the seed's two blocks (Payload docstring, eq. 58): half-width blocks at y = +-block_offset, one rigid body
+        # at their combined CG; parallel-axis term sum w_i (y_i - e)^2 = M (r^2 - e^2)
+        wb, rb, e = 0.5 * py, pl.block_offset, pl.lateral_offset
+        shift = pl.mass * (rb ** 2 - e ** 2)
+        _inertial(pb, max(pl.mass, 1e-6), (0, 0, 0), (ip * (wb ** 2 + h ** 2) + shift + 1e-6,
+                                                     ip * (px ** 2 + h ** 2) + 1e-6,
+                                                     ip * (px ** 2 + wb ** 2) + shift + 1e-6))
+        for side, y in (("left", rb), ("right", -rb)):
+            pb.add_geom(name=f"trailer_payload_box_{side}", type=mujoco.mjtGeom.mjGEOM_BOX,
+                        size=[0.5 * px, 0.5 * wb, 0.5 * h], pos=[0, y - e, 0], rgba=[0.8, 0.6, 0.3, 0.5], **LOOKS)
     for k, key in enumerate(("trailer_a1", "trailer_a2")):
         z_axle[key] = tire.radius - loads.axle[key] / (4 * tire.vertical_stiffness)
         _add_axle(tb, key, -r.axle_x[k], z_axle[key] - r.kingpin_z, r.track, r.unsprung_mass[k], wheel, tire,

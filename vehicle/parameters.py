@@ -125,12 +125,39 @@ class Trailer:
 @dataclass(frozen=True)
 @sourced("payload")
 class Payload:
+    """The trailer's load: one uniform solid block over the deck (blocks = 1), or the seed's uneven load (§8.2.1,
+    Figure 8-1; blocks = 2): two uniform blocks side by side, each half the width, centres at +-block_offset from
+    the centreline, their weights from eq. 58 so that the combined CG sits at lateral_offset:
+
+        r_cm = (r1 w1 - r2 w2) / (w1 + w2),  r1 = r2 = r   ->   w_left = M (1 + e/r) / 2,  w_right = M (1 - e/r) / 2
+
+    (e = lateral_offset, + left; valid for |e| <= r). Both shapes have the same mass, CG and pitch inertia; the two
+    blocks' roll and yaw inertia about the CG are those of two half-width blocks plus the parallel-axis terms
+    sum w_i (y_i - e)^2 = M (r^2 - e^2) (vehicle/model.py)."""
     mass: float                      # uniform over the deck (default: the seed's full load)
     half_load_mass: float            # the seed's half load (vehicle.load = "half")
     cg_z: float
-    lateral_offset: float            # + to the left (ISO 8855 y)
-    width: float                     # of the solid block
+    lateral_offset: float            # + to the left (ISO 8855 y): the load's CG
+    width: float                     # of the solid block (of both blocks together)
     length_clearance: float          # block length = box length - this
+    blocks: int                      # 1: one uniform block; 2: the seed's two blocks of eq. 58
+    block_offset: float              # centre of each of the two blocks from the centreline (blocks = 2)
+
+    def __post_init__(self):
+        if self.blocks == 2:
+            if self.block_offset < 0.25 * self.width:
+                raise ValueError(f"payload.block_offset = {self.block_offset:g} m is out of range for two blocks "
+                                 f"of half the width {self.width:g} m: valid range is >= width/4 = "
+                                 f"{0.25 * self.width:g} m (the blocks would overlap)")
+            if abs(self.lateral_offset) > self.block_offset:
+                raise ValueError(f"payload.lateral_offset = {self.lateral_offset:g} m is out of range for two blocks "
+                                 f"at +-{self.block_offset:g} m (eq. 58: the CG lies between them): valid range is "
+                                 f"[{-self.block_offset:g}, {self.block_offset:g}] m")
+
+    def block_masses(self):
+        """(left, right) block masses, kg, of the two-block load (eq. 58, class docstring)."""
+        ratio = self.lateral_offset / self.block_offset
+        return 0.5 * self.mass * (1.0 + ratio), 0.5 * self.mass * (1.0 - ratio)
 
     @classmethod
     def named(cls, load):
