@@ -189,10 +189,12 @@ def _claims(rows, quick):
     # blocked valve: BA/BA against OE/OE peak roll
     ro, rb = _pick(rows, "blocked_valve", *oe), _pick(rows, "blocked_valve", *ba)
     pct = {u: _pct(rb and rb[f"peak_roll_deg_{u}"], ro and ro[f"peak_roll_deg_{u}"]) for u in UNITS}
+    bo, bb = _pick(rows, "none", *oe), _pick(rows, "none", *ba)
+    base = _pct(bb and bb["peak_roll_deg_tractor"], bo and bo["peak_roll_deg_tractor"])
     out["ch7.blocked_peak_roll"] = {
         "value": pct["tractor"], "unit": "%",
         "text": (f"blocked valve: BA/BA peak roll {_f(pct['tractor'])} % on the tractor, {_f(pct['trailer'])} % on "
-                 f"the trailer against OE/OE (seed -18 % on both){q}"),
+                 f"the trailer against OE/OE (seed -18 % on both; without a failure {_f(base)} % on the tractor){q}"),
         "holds": None if None in pct.values() else all(_about(v, SEED_BLOCKED_PCT) for v in pct.values())}
     # leak: ride-height drop of the failed (right) side
     drop = {k: (-r["ride_height_change_in_tractor_right"] if (r := _pick(rows, "leak", k, k)) else None)
@@ -303,5 +305,5 @@ def _figures(study, traces, rows, configs, failures, t_straight):
         ax[j].set_xticks(np.arange(len(failures)) + 0.4 - width / 2, [f.replace("_", "\n") for f in failures])
         ax[j].set_title(f"{u}: peak roll")
         ax[j].set_ylabel("deg")
-        ax[j].legend(fontsize=8, title="tractor/trailer")
+        ax[j].legend(fontsize=7, title="tractor/trailer", loc="lower right")
     study.save_figure(fig, FIGURES[3])
