@@ -54,6 +54,7 @@ LABEL = {"oe": "OE", "balanced": "BA"}
 CIRCLE_S = 12.5                 # s of the circle after the straight: the peak and the start of the steady turn
 LEAN_WINDOW_S = 5.0             # the lean and ride heights: mean over this window ...
 LEAN_MARGIN_S = 1.0             # ... ending this long before the circle (the driver's preview starts steering)
+PLOT_POINTS = 1000              # samples per plotted line (the 100-Hz trace decimated)
 QUICK = {"straight_ft": 120.0, "circle_s": 1.5, "window_s": 1.0}
 SEED_BLOCKED_PCT = -18.0        # seed §7.4.2: "reduces the peak roll angle by 18% on the tractor and trailer"
 SEED_LEAK_DROP_IN = {"oe": 1.7, "balanced": 0.5}   # seed §7.4.4: "reduces by 1.7 in ... shorten only by 0.5 in"
@@ -261,11 +262,18 @@ def _figures(study, traces, rows, configs, failures, t_straight):
     shown = [c for c in (CONFIGS[0], CONFIGS[-1]) if c in configs]
     style = {CONFIGS[0]: "-", CONFIGS[-1]: "--"}
     for failure, name in zip(("blocked_valve", "bent_rod", "leak"), FIGURES[:3]):
+        if failure not in failures:             # the quick set-up skips it: the file says so
+            fig = plt.figure(figsize=(4, 1))
+            fig.text(0.5, 0.5, f"{failure}: not in the quick set-up", ha="center", va="center")
+            study.save_figure(fig, name)
+            continue
         fig, ax = plt.subplots(3, 2, figsize=(11, 9), sharex=True)
         for c in shown:
             tr = traces.get((failure, c))
             if tr is None:
                 continue
+            every = max(1, len(tr["time_s"]) // PLOT_POINTS)
+            tr = {k: v[::every] if isinstance(v, np.ndarray) else v for k, v in tr.items()}
             t, lab = tr["time_s"], config_label(*c)
             for j, u in enumerate(UNITS):
                 for side in SIDES:
@@ -289,8 +297,8 @@ def _figures(study, traces, rows, configs, failures, t_straight):
             for a in ax[:, j]:
                 a.axvline(t_straight, color="0.6", lw=0.8)
                 a.grid(alpha=0.3)
-                if a.lines[1:]:                 # a figure of a failure the quick set-up skips stays empty
-                    a.legend(fontsize=7)
+            for a in ax[:, j] if j == 0 else ax[:1, j]:     # rows 2-3: the left panel's legend holds for both
+                a.legend(fontsize=7)
         fig.suptitle(f"{failure.replace('_', ' ')} on the tractor (right side; OE: its single valve), "
                      f"30 mph, R = 263 ft from t = {t_straight:.1f} s")
         study.save_figure(fig, name)
