@@ -36,7 +36,7 @@ def test_oe_and_balanced_share_one_channel_list(sims):
     ba, oe = (CH.trace_channels(CH.topology_of(sims[k])) for k in ("balanced", "oe"))
     assert ba == oe
     names = [c.name for c in ba]
-    assert len(set(names)) == len(names) == 56
+    assert len(set(names)) == len(names) == 57        # with air_leaked_kg (the fmea study)
     entities = [c.entity for c in ba if c.name != "time_s"]
     assert len(set(entities)) == len(entities)
     # one group, one unit: a panel of a group never mixes units
