@@ -215,6 +215,7 @@ def write_report(studies_dir, out):
     timed = [s[0]["wall_s"] for n, s in ran.items() if n in ("ninedof", "ch6", "sensitivity")]
     if timed:
         lines += ["", f"Chapter 5 + 6 + sensitivity wall time: {sum(timed):.0f} s."]
+    lines += _in_short(studies_dir, studies)
     params = next((s[2] for s in ran.values() if s[2]), {})
     if params:
         lines += ["", "## The parameters that decide the answer", "",
@@ -235,6 +236,39 @@ def write_report(studies_dir, out):
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("\n".join(lines) + "\n")
     return out
+
+
+def _in_short(studies_dir, studies):
+    """The headline answer in a few sentences, each number read from a study's claims or tables."""
+    def claim(study, cid):
+        st = studies.get(study)
+        return None if st is None else st[1].get(cid)
+    out = []
+    lc, sc = claim("ch6", "ch6.lc_p2p"), claim("ch6", "ch6.sc_peak")
+    if lc and sc:
+        out.append(f"* **BA/BA against OE/OE** (full load). Lane change: {lc['text']}. Steady cornering: {sc['text']}.")
+    band = claim("sensitivity", "sens.seed_in_band")
+    if band:
+        verdict = {True: "fall inside", False: "do not fall inside", None: "cannot be placed against"}[band.get("holds")]
+        out.append(f"* **Against the measured band.** {band['text']}. So the seed's −8 % and −16.5 % {verdict} what "
+                   f"the band of auxiliary roll stiffness that the sources allow gives in this model.")
+    budget = studies_dir / "roll-budget" / "roll_budget.csv"
+    if studies.get("roll-budget") and budget.is_file():
+        rows = {r["item"]: r for r in read_csv(budget)}
+        parts = []
+        for item in ("drive1", "trailer1"):
+            r = rows.get(item)
+            if r and r.get("airspring_closed_knm_per_deg") and r.get("suspension_total_closed_knm_per_deg"):
+                kept = r["airspring_oe_equalised_knm_per_deg"] / r["airspring_closed_knm_per_deg"]
+                lost = 1.0 - r["suspension_total_oe_knm_per_deg"] / r["suspension_total_closed_knm_per_deg"]
+                parts.append(f"{item} keeps {100 * kept:.0f} % of its closed airspring roll stiffness once OE's sides "
+                             f"equalise and so loses {100 * lost:.0f} % of its suspension roll stiffness (auxiliary "
+                             f"share {fmt(r['aux_share_pct'])} %)")
+        if parts:
+            out.append("* **Why.** From the roll-stiffness budget: " + "; ".join(parts) + ". The balanced valves then "
+                       "add to the closed springs' stiffness in a sustained turn; the smaller the auxiliary share, "
+                       "the larger BA's gain.")
+    return ["", "## In short", ""] + out if out else []
 
 
 def _study_body(name, d):
