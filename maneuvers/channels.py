@@ -21,6 +21,13 @@ one group shares unit and sign convention), sign convention and storage dtype, a
     airspring_height  airspring_<part>_<axle>_<side>_height_m  m            /airspring_height/<part>/<axle>/<side>
     valve_flow        valve_<part>_<side>_mdot_kgps            kg/s         /valve_flow/<part>/<side>
     tire_load         fz_<part>_<axle>_<side>_n                N            /tire_load/<part>/<axle>/<side>
+    front_rear_dp     airspring_<part>_front_rear_dp_<side>_pa Pa           /front_rear_dp/<part>/<side>
+    vertical_accel    <point>_az_mps2                          m/s^2        /vertical_accel/<point>
+    vertical_accel_wk <point>_az_wk_mps2                       m/s^2        /vertical_accel_wk/<point>
+
+front_rear_dp is the front minus the rear airspring pressure of a tandem (a1 - a2, one side); the points of the
+vertical accelerations are RIDE_POINTS (driver_seat on the tractor frame, trailer_floor over the trailer's axles;
+positions in maneuvers/ride.py); the _wk channels are those accelerations weighted by ISO 2631-1's W_k.
 
 The set depends on the vehicle's structure only (units, axles, air axles, sides), never on the plumbing layout,
 so OE and balanced traces have the same columns and a mixed sweep scans as one dataset with no flags. A channel
@@ -41,6 +48,7 @@ import numpy as np
 from semiroll.pneumatics.layout import SIDES, UNITS
 
 SCHEMA_VERSION = "1"
+RIDE_POINTS = (("driver_seat", "tractor"), ("trailer_floor", "trailer"))     # (point, the unit it is on)
 CONVENTIONS = ("ISO 8855: x forward, y left, z up; roll + = left side up; pitch + = nose down; a_y + = to the left; "
                "steer + = to the left; articulation + = trailer yawed to the left of the tractor; path error + = "
                "front axle left of the path; LTR = (Fz right - Fz left)/(Fz right + Fz left); valve flow + = into "
@@ -156,7 +164,19 @@ def trace_channels(topo):
     for a in topo.axles:
         ch += [Channel(f"fz_{a.name}_{s}_n", "N", "tire_load", f"/tire_load/{a.part}/{a.label}/{s}",
                        "+ = compression", part=a.part, axle=a.label, side=s) for s in topo.sides]
+    for p in topo.parts:
+        if {"a1", "a2"} <= {a.axle for a in topo.airsprings if a.part == p}:
+            ch += [Channel(front_rear_dp_column(p, s), "Pa", "front_rear_dp", f"/front_rear_dp/{p}/{s}",
+                           "p(a1) - p(a2): + = front airspring higher", part=p, side=s) for s in topo.sides]
+    for point, p in RIDE_POINTS:
+        ch += [Channel(f"{point}_az_mps2", "m/s^2", "vertical_accel", f"/vertical_accel/{point}", "+ = up", part=p),
+               Channel(f"{point}_az_wk_mps2", "m/s^2", "vertical_accel_wk", f"/vertical_accel_wk/{point}",
+                       "ISO 2631-1 W_k weighted; + = up", part=p)]
     return tuple(ch)
+
+
+def front_rear_dp_column(part, side):
+    return f"airspring_{part}_front_rear_dp_{side}_pa"
 
 
 def valve_channel(channels, valve):

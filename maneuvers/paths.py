@@ -1,4 +1,4 @@
-"""Reference paths for the driver, sampled by arc length: single lane change and steady-state cornering.
+"""Reference paths for the driver, sampled by arc length: single lane change, steady-state cornering, straight.
 
 A Path holds x, y (m, ground frame, ISO 8855: x forward along the start direction, y left), heading psi (rad)
 and curvature kappa (1/m, + turning left) at arc lengths s = k ds, from closed forms (no numerical
@@ -110,6 +110,14 @@ def steady_cornering(radius, straight, direction="left", clothoid=0.0, arc_angle
     xf = np.concatenate([[0.0], np.cumsum(0.5 * (dxf[1:] + dxf[:-1]) * h)])
     yf = np.concatenate([[0.0], np.cumsum(0.5 * (dyf[1:] + dyf[:-1]) * h)])
     return Path(f"steady_cornering_{direction}", ds, xf[::20], yf[::20], psi, kappa)
+
+
+def straight(length, ds=DS):
+    """Straight ahead along +x for `length` m (ride runs at constant speed)."""
+    require_positive("straight path length", length, "m")
+    s = np.arange(0.0, length + 0.5 * ds, ds)
+    zero = np.zeros_like(s)
+    return Path("straight", ds, s, zero, zero, zero)
 
 
 def seed_cornering(chapter):

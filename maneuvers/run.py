@@ -23,8 +23,9 @@ from semiroll.pneumatics.units import G0
 from semiroll.vehicle.sim import VehicleSim
 
 from . import channels as CH
+from . import ride
 from .mujoco_warnings import segment_warning, silence_log
-from .scenario import dumps, scenario_failure, scenario_parameters, scenario_path
+from .scenario import dumps, scenario_failure, scenario_parameters, scenario_path, scenario_road
 from .store import check_out_dir, commit_run, write_parquet
 
 ROLLOVER_DEG = 20.0       # a unit rolled beyond this has rolled over: the run stops
@@ -43,7 +44,8 @@ def build(sc):
     v = sc["vehicle"]
     speed, path = scenario_path(sc)
     sim = VehicleSim(tractor_suspension=v["tractor_suspension"], trailer_suspension=v["trailer_suspension"],
-                     failure=scenario_failure(sc), path=path, speed=speed, parameters=scenario_parameters(sc))
+                     failure=scenario_failure(sc), path=path, speed=speed, parameters=scenario_parameters(sc),
+                     road=scenario_road(sc))
     sim.set_speed(speed)
     return sim, path, speed
 
@@ -94,6 +96,8 @@ def simulate(sc, progress=True):
     at = {c.name: i for i, c in enumerate(channels)}
     units = {"tractor": sim.topology.tractor_body, "trailer": sim.topology.trailer_body}
     yaw_q = sim.topology.fifth_wheel_yaw_qpos
+    points = ride.ride_points(sim.vehicle)
+    point_vz = np.zeros((n_samples + 1, len(CH.RIDE_POINTS)))      # vertical velocity of each ride point, m/s
     # tire loads (per wheel) -> per axle side (the tire_load channels); per unit side from those
     fz_ch = CH.select(channels, "tire_load")
     axle_of = {a.name: a for a in topo.axles}
@@ -165,6 +169,10 @@ def simulate(sc, progress=True):
             ay = 0.0 if p is None else float((v_lin - p[0]) @ lat / (d.time - p[2])) / G0
             rr = 0.0 if p is None else math.degrees(roll - p[1]) / (d.time - p[2])
             prev[u] = (v_lin, roll, d.time)
+            for j, (point, part) in enumerate(CH.RIDE_POINTS):
+                if part == u:       # v_z of the body point: v_origin + (w x R r)_z
+                    r = d.xmat[b].reshape(3, 3) @ np.asarray(points[point][1])
+                    point_vz[k, j] = v_lin[2] + vel6[0] * r[1] - vel6[1] * r[0]
             left, right = (fz[i].sum() for i in unit_side[u])
             row[i_unit[u]] = (math.degrees(roll), rr, math.degrees(pitch), ay,
                               (right - left) / max(right + left, 1e-9))
@@ -196,7 +204,10 @@ def simulate(sc, progress=True):
     wall = time.perf_counter() - wall0
     by_channel = np.ascontiguousarray(rec[:n].T)
     trace = {c.name: by_channel[i] for i, c in enumerate(channels) if i in filled}
+    _ride_channels(trace, channels, point_vz[:n], every * dt)
     summary = _summary(sc, channels, trace, status, wall)
+    if n:
+        summary.update(_ride_summary(channels, trace, _ride_start(sc, sim, speed)))
     if n:
         summary["min_tire_load_n"] = min_tire
     if tilt:
@@ -234,6 +245,65 @@ def run(sc, out_dir, progress=True, extra_files=None):
     result = simulate(sc, progress)
     save_run(out_dir, result, extra_files)
     return result.summary
+
+
+def _ride_channels(trace, channels, point_vz, dt):
+    """The derived ride channels into `trace`: front/rear airspring pressure differences, the ride points' vertical
+    accelerations (the velocity's backward difference over a sample, the first sample 0: the mean acceleration
+    over the interval, a sinc(f dt) low-pass: 0.98 at 20 Hz for 200 Hz traces) and their W_k weighting."""
+    for c in CH.select(channels, "front_rear_dp"):
+        trace[c.name] = (trace[CH.airspring_column(c.part, "a1", c.side, "pressure_pa")]
+                         - trace[CH.airspring_column(c.part, "a2", c.side, "pressure_pa")])
+    for j, (point, _) in enumerate(CH.RIDE_POINTS):
+        az = np.zeros(point_vz.shape[0])
+        az[1:] = np.diff(point_vz[:, j]) / dt
+        trace[f"{point}_az_mps2"] = az
+        trace[f"{point}_az_wk_mps2"] = ride.weighted(az, 1.0 / dt)
+
+
+RIDE_SETTLE_S = 1.0     # s after the last axle has reached a random road's full roughness
+
+
+def _ride_start(sc, sim, speed):
+    """Start (s) of the ride statistics' window: on an ISO 8608 road once the rear axle has passed the profile's
+    fade-in (vehicle/road_profiles.py) plus RIDE_SETTLE_S; 0 on other roads (a bump's response is all of it)."""
+    if sc["road"]["kind"] != "iso8608" or speed <= 0.0:
+        return 0.0
+    from semiroll.vehicle.road_profiles import FADE_M, START_X
+    rear = -(sim.vehicle.tractor.fifth_wheel_x + sim.vehicle.trailer.axle_x[-1])   # the rear axle's start x
+    return (START_X + FADE_M - rear) / speed + RIDE_SETTLE_S
+
+
+def _ride_summary(channels, tr, t0):
+    """Ride and road-loading measures (maneuvers/ride.py) over t >= t0: per axle (keyed by axle name) the DLC
+    (`dlc`: the mean of its two sides'), per side DLC, mean, peak, 95th percentile and the fourth-power factor;
+    load sharing of each tandem; pitch and roll (std, peak to peak) per unit; W_k-weighted r.m.s. vertical
+    acceleration a_w at the ride points; the tandems' front/rear pressure difference (r.m.s., max |.|)."""
+    t = tr["time_s"]
+    win = t >= t0
+    if np.count_nonzero(win) < 2:
+        return {}
+    axles = {}
+    for c in CH.select(channels, "tire_load"):
+        axles.setdefault(c.name[len("fz_"):-len(f"_{c.side}_n")], {})[c.side] = ride.tire_force_measures(tr[c.name][win])
+    out = {"ride_window_s": [float(t[win][0]), float(t[win][-1])],
+           "dlc": {a: 0.5 * (m["left"]["dlc"] + m["right"]["dlc"]) for a, m in axles.items()},
+           "tire_force": axles}
+    sharing = {}
+    for part in ("tractor", "trailer"):
+        f = {k: sum(tr[c.name][win].astype(np.float64) for c in CH.select(channels, "tire_load", part=part, axle=k))
+             for k in ("a1", "a2")}
+        lsc, dyn = ride.load_sharing(f["a1"], f["a2"])
+        sharing[part] = {"lsc_front": lsc, "share_std": dyn}
+    out["load_sharing"] = sharing
+    out["pitch_std_deg"] = {u: float(np.std(tr[f"{u}_pitch_deg"][win])) for u in ("tractor", "trailer")}
+    out["pitch_p2p_deg"] = {u: float(np.ptp(tr[f"{u}_pitch_deg"][win])) for u in ("tractor", "trailer")}
+    out["roll_std_deg"] = {u: float(np.std(tr[f"{u}_roll_deg"][win])) for u in ("tractor", "trailer")}
+    out["awz_mps2"] = {p: ride.rms(tr[f"{p}_az_wk_mps2"][win]) for p, _ in CH.RIDE_POINTS}
+    out["front_rear_dp_pa"] = {c.name: {"rms": ride.rms(tr[c.name][win]),
+                                        "max_abs": float(np.max(np.abs(tr[c.name][win])))}
+                               for c in CH.select(channels, "front_rear_dp")}
+    return out
 
 
 def _summary(sc, channels, tr, status, wall):

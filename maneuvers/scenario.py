@@ -2,7 +2,8 @@
 
     [vehicle]   tractor_suspension = "oe" | "balanced";  trailer_suspension = "oe" | "balanced"
                 load = "empty" | "half" | "full"  (or payload_kg = number);  payload_offset_m (+ = left)
-    [maneuver]  kind = "lane_change" | "steady_cornering" | "tilt_table";  speed_mph;  duration_s
+    [maneuver]  kind = "lane_change" | "steady_cornering" | "tilt_table" | "straight";  speed_mph;  duration_s
+                straight: constant speed on a straight path (ride runs)
                 lane_change: offset_m (3.66), transition_m (0 = the length giving 0.15 g, paths.py), lead_in_m
                 steady_cornering: radius_ft, straight_ft, direction = "left" | "right", clothoid_m
                 tilt_table: tilt_rate_g_per_s (tan of the tilt angle per second; the vehicle stands still)
@@ -10,6 +11,10 @@
                 side = "left" | "right";  where = node name for a leak ("" = the side's front airspring);
                 size: bent_rod: rod shortening, m, [0, 0.0762] (the valve reads extension; 0 = the seed's
                 0.8 in); leak: rupture area, m^2, [0, LEAK_AREA_MAX] (0 = the seed's 0.00775 in^2)
+    [road]      kind = "flat" | "iso8608" | "obstacle" | "crg" (vehicle/road.py, docs/roads.md)
+                iso8608: iso_class = "A".."H", seed (whole number), tracks = "identical" | "independent" |
+                "coherent"; obstacle: shape = "bump" | "pothole" | "step" (height_m, length_m, position_m,
+                tracks = "both" | "left" | "right") | "cross_slope" | "crown" (slope_pct); crg: file
     [output]    trace_hz: a divisor of the 1000-Hz step rate (10, 20, 25, 40, 50, 100, ...)
     [<part>]    any parameter of parameters/<part>.toml by its field name, e.g. [tire] vertical_stiffness = 1.2e6
                 or --set tire.vertical_stiffness=1.2e6 (semiroll.parameters: checked against the file's range);
@@ -42,13 +47,19 @@ from semiroll.pneumatics.layout import BORE, Failures, unit_layout
 from semiroll.pneumatics.units import FT, IN, MPH
 from semiroll.vehicle.parameters import SCENARIO_PARTS, Parameters
 
-from .paths import lane_change, steady_cornering
+from semiroll.vehicle.road import SHAPES as OBSTACLE_SHAPES
+from semiroll.vehicle.road import SIDES as OBSTACLE_SIDES
+from semiroll.vehicle.road_profiles import CLASSES as ISO_CLASSES
+from semiroll.vehicle.road_profiles import TRACKS as ISO_TRACKS
+
+from .paths import lane_change, steady_cornering, straight
 
 DEFAULT_PARAMETERS = Parameters()                 # the shipped parameter set (parameters/*.toml)
 STEP_HZ = 1000            # simulation step rate, 1/s: vehicle/model.py's option.timestep = 1 ms (test_scenario_errors)
 BENT_ROD_MAX = 3.0 * IN   # m: the leveling valve's rod-offset range (pneumatics/layout.py validates +-3 in)
 LEAK_AREA_MAX = math.pi / 4 * BORE["balanced"] ** 2   # m^2, assumed: a hole larger than the bore of the larger
 #                          (balanced, 0.4-in) pipes is a burst line rather than a leak
+ROAD_MARGIN = 60.0        # m: paths and road profiles run this far beyond the run's travel (the driver's preview)
 FAILURE_FIELDS = {         # the [failure] fields each kind uses (the others are ignored, with a warning)
     "none": (), "blocked_valve": ("unit", "side"), "bent_rod": ("unit", "side", "size"),
     "leak": ("unit", "side", "where", "size")}
@@ -57,12 +68,21 @@ CHOICES = {
     "vehicle.tractor_suspension": ("oe", "balanced"),
     "vehicle.trailer_suspension": ("oe", "balanced"),
     "vehicle.load": ("empty", "half", "full", "custom"),
-    "maneuver.kind": ("lane_change", "steady_cornering", "tilt_table"),
+    "maneuver.kind": ("lane_change", "steady_cornering", "tilt_table", "straight"),
     "maneuver.direction": ("left", "right"),
     "failure.kind": ("none", "blocked_valve", "bent_rod", "leak"),
     "failure.unit": ("tractor", "trailer"),
     "failure.side": ("left", "right"),
+    "road.kind": ("flat", "iso8608", "obstacle", "crg"),
+    "road.iso_class": tuple(ISO_CLASSES),
+    "road.tracks": ("", *ISO_TRACKS, *OBSTACLE_SIDES),
+    "road.shape": OBSTACLE_SHAPES,
 }
+ROAD_FIELDS = {            # the [road] fields each kind (obstacle: each shape) uses; the others warn
+    "flat": (), "iso8608": ("iso_class", "seed", "tracks"), "crg": ("file",),
+    **{shape: ("shape", "height_m", "length_m", "position_m", "tracks") for shape in ("bump", "pothole", "step")},
+    **{shape: ("shape", "slope_pct") for shape in ("cross_slope", "crown")}}
+SEED_MAX = 2 ** 32 - 1
 # field: (default, (lo, hi)) for numbers; (default, None) for strings
 SCHEMA = {
     "vehicle": {"tractor_suspension": ("balanced", None), "trailer_suspension": ("balanced", None),
@@ -77,6 +97,14 @@ SCHEMA = {
     "failure": {"kind": ("none", None), "unit": ("tractor", None), "side": ("right", None), "where": ("", None),
                 "size": (0.0, (0.0, BENT_ROD_MAX))},   # the bent rod's range; a leak's is smaller
     "output": {"trace_hz": (100.0, (10.0, 1000.0))},
+    "road": {"kind": ("flat", None), "iso_class": ("C", None), "seed": (1.0, (0.0, float(2 ** 32 - 1))),
+             "tracks": ("", None),       # "" = the kind's default: coherent (iso8608), both (obstacle)
+             "shape": ("bump", None),
+             "height_m": (3.0 * IN, (-0.3, 0.3)),      # the seed's 3-in bump (§4.5.2); a pothole's depth
+             "length_m": (0.25, (0.01, 1000.0)),       # the seed's bump: 0.06 s per wheel at 1.32 m / 0.32 s
+             "position_m": (30.0, (0.0, 10000.0)),     # start of the obstacle, m ahead of the steer axle's start
+             "slope_pct": (0.0, (-20.0, 20.0)),        # cross_slope (+ = left side higher), crown
+             "file": ("", None)},
 }
 
 
@@ -219,6 +247,7 @@ def resolve(data=None, overrides=(), what="the scenario"):
     _check_payload(out["vehicle"], data.get("vehicle", {}))
     _check_trace_rate(out["output"]["trace_hz"])
     _check_failure(out, data.get("failure", {}))
+    _check_road(out, data.get("road", {}))
     parts = {section: data[section] for section in SCENARIO_PARTS if section in data}
     out.update(parts)
     p = scenario_parameters(out)        # every parameter checked before anything runs; stored as the model holds it
@@ -275,6 +304,57 @@ def _check_failure(sc, given):
     if fl["size"] > LEAK_AREA_MAX:
         raise ScenarioError(f"failure.size = {fmt(fl['size'])} m^2 is out of range for a leak (the rupture area): "
                             f"valid range is [0, {fmt(LEAK_AREA_MAX)}] m^2 (0 = the seed's {fmt(Failures().leak_area)} m^2)")
+
+
+def _check_road(sc, given):
+    rd = sc["road"]
+    kind = rd["kind"]
+    key = rd["shape"] if kind == "obstacle" else kind
+    used = ROAD_FIELDS[key]
+    for k in given:
+        if k != "kind" and k not in used and given[k] != SCHEMA["road"][k][0]:
+            warnings.warn(ScenarioWarning(f"road.{k} = {_show(given[k])} is ignored: road.kind = {kind!r}"
+                                          + (f" with road.shape = {rd['shape']!r}" if kind == "obstacle" else "")
+                                          + f" uses {['kind', *used]}"), stacklevel=3)
+    if "tracks" in used:
+        valid = ISO_TRACKS if kind == "iso8608" else OBSTACLE_SIDES
+        if rd["tracks"] == "":
+            rd["tracks"] = valid[-1] if kind == "iso8608" else valid[0]
+        elif rd["tracks"] not in valid:
+            raise ScenarioError(f"road.tracks = {rd['tracks']!r} is not allowed with road.kind = {kind!r}: valid "
+                                f"values are {list(valid)}")
+    if kind == "iso8608" and not rd["seed"].is_integer():
+        raise ScenarioError(f"road.seed = {fmt(rd['seed'])} must be a whole number in [0, {SEED_MAX}]")
+    if kind == "obstacle" and key in ("bump", "pothole") and not rd["height_m"] > 0.0:
+        raise ScenarioError(f"road.height_m = {fmt(rd['height_m'])} must be > 0 for a {key} (a pothole's depth): "
+                            f"valid range is (0, {fmt(SCHEMA['road']['height_m'][1][1])}]")
+    if kind == "crg":
+        if not rd["file"]:
+            raise ScenarioError("road.file must name an OpenCRG file (.crg) with road.kind = 'crg'")
+        if not Path(rd["file"]).is_file():
+            raise ScenarioError(f"road.file = {_show(rd['file'])} is not a file")
+
+
+def scenario_road(sc):
+    """The road surface (vehicle/road.py) of a resolved scenario; an ISO 8608 profile covers the run's travel
+    (speed x duration) plus the vehicle's length."""
+    from semiroll.vehicle import road, road_profiles
+    rd = sc["road"]
+    kind = rd["kind"]
+    if kind == "flat":
+        return road.FlatRoad()
+    if kind == "iso8608":
+        length = sc["maneuver"]["speed_mph"] * MPH * sc["maneuver"]["duration_s"] + ROAD_MARGIN
+        return road_profiles.road(rd["iso_class"], length, int(rd["seed"]), rd["tracks"])
+    if kind == "crg":
+        from semiroll.vehicle.crg import CrgError, read_crg
+        try:
+            return read_crg(rd["file"])
+        except CrgError as e:
+            raise ScenarioError(f"road.file = {_show(rd['file'])}: {e}") from None
+    side = rd["tracks"] if rd["tracks"] else "both"
+    return road.ObstacleRoad(rd["shape"], rd["height_m"], rd["length_m"], rd["position_m"], side,
+                             rd["slope_pct"] / 100.0)
 
 
 def scenario_failure(sc):
@@ -377,6 +457,8 @@ def scenario_path(sc):
     speed = mv["speed_mph"] * MPH
     if mv["kind"] == "tilt_table":
         return 0.0, None
+    if mv["kind"] == "straight":
+        return speed, straight(speed * mv["duration_s"] + ROAD_MARGIN)
     if mv["kind"] == "lane_change":
         path = lane_change(speed, mv["offset_m"], mv["transition_m"] or None, lead_in=mv["lead_in_m"],
                            lead_out=speed * mv["duration_s"])

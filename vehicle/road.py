@@ -2,17 +2,37 @@
 
 `surface(road, x, y)` returns (z, n_x, n_y, n_z): the road height (m) under the ground point (x, y) and the
 surface's upward unit normal there. `road` is a float64 parameter vector whose first entry selects the surface
-kind and the rest are that kind's parameters, so a new surface (a gridded height map, a crown, a ramp) is one
-more branch here and one more dataclass with a `vector()`, with no change to the tire. The tire contact
-(vehicle/tire.py) treats the surface as locally plane at that point.
+kind and the rest are that kind's parameters (each kind's dataclass packs it with `vector()`), so the tire
+(vehicle/tire.py) needs no change for a new surface. The tire contact treats the surface as locally plane at the
+point under the wheel centre (a single-point contact, see docs/roads.md for what that misses).
 
-FlatRoad: z = 0, n = (0, 0, 1) everywhere (the seed's manoeuvres are on flat pavement).
+Kinds (the ground frame: x forward along the start heading, y left; the steer axle starts at x = 0):
+  FlatRoad      z = 0, n = (0, 0, 1) (the seed's manoeuvres are on flat pavement).
+  GridRoad      a height map z[i, j] at x = x0 + i dx, y = y0 + j dy, bilinear between the nodes, the edge
+                values held beyond the grid; n = (-dz/dx, -dz/dy, 1)/|.| from the bilinear patch's gradient
+                (continuous along a cell's edges, stepping across them: fine on a grid much finer than the tire).
+                Built by vehicle/road_profiles.py (ISO 8608 random profiles) and vehicle/crg.py (OpenCRG files).
+  ObstacleRoad  analytic shapes on the flat road, one per road:
+                  bump      z = h (1 - cos(2 pi s/L))/2 for 0 <= s = x - x0 <= L (a haversine of height h, length L)
+                  pothole   the same with -h (h = its depth)
+                  step      z = h (1 - cos(pi s/L))/2 over 0 <= s <= L, then h (a ramp up, or down for h < 0)
+                  on both tracks, or only on the left (y >= 0) or right (y < 0) half of the road;
+                  cross_slope  z = g y (g = slope_pct / 100: + = left side higher, the right side down)
+                  crown        z = -g |y| (both halves fall from the centre line at g; a roof shape)
 """
 from dataclasses import dataclass
 
 import numba as nb
+import numpy as np
 
-FLAT = 0.0         # road[0]: surface kind
+FLAT, GRID, OBSTACLE = 0.0, 1.0, 2.0          # road[0]: surface kind
+SHAPES = ("bump", "pothole", "step", "cross_slope", "crown")
+SIDES = ("both", "left", "right")
+# GridRoad vector: kind, x0, dx, nx, y0, dy, ny, then z[i * ny + j]
+GRID_HEADER = 7
+# ObstacleRoad vector: kind, shape index, height, length, x0, side index, slope
+OBSTACLE_N = 7
+CROWN_WHEEL_Y = 0.95    # m, the wheel paths' distance from the centre line (road_profiles.TRACK_SPACING / 2)
 
 
 @dataclass(frozen=True)
@@ -22,8 +42,154 @@ class FlatRoad:
     def vector(self):
         return [FLAT]
 
+    def start_pose(self):
+        """(roll rad, height m) of the plane the vehicle starts on: it is set up on the road, not above it."""
+        return 0.0, 0.0
+
+
+@dataclass(frozen=True)
+class GridRoad:
+    """Heights z (m, shape (nx, ny)) on the regular grid x = x0 + i dx, y = y0 + j dy (ny may be 1: the height
+    does not vary across the road)."""
+    x0: float
+    dx: float
+    y0: float
+    dy: float
+    z: np.ndarray
+
+    def __post_init__(self):
+        z = np.asarray(self.z, np.float64)
+        if z.ndim != 2 or z.shape[0] < 2 or not np.all(np.isfinite(z)):
+            raise ValueError(f"GridRoad.z must be a finite (nx >= 2, ny >= 1) array, got shape {z.shape}")
+        if not (self.dx > 0.0 and self.dy > 0.0):
+            raise ValueError(f"GridRoad: dx = {self.dx!r} and dy = {self.dy!r} must be > 0")
+
+    def vector(self):
+        nx, ny = np.shape(self.z)
+        return np.concatenate([[GRID, self.x0, self.dx, nx, self.y0, self.dy, ny],
+                               np.asarray(self.z, np.float64).ravel()])
+
+    def start_pose(self):
+        """Level at the height under the steer axle's start (x = 0, y = 0)."""
+        return 0.0, float(heights(np.asarray(self.vector(), np.float64), np.zeros(1), np.zeros(1))[0])
+
+
+@dataclass(frozen=True)
+class ObstacleRoad:
+    """One analytic shape (SHAPES) on the flat road: height h (m; a pothole's depth), length L (m) from x0 (m),
+    on `side` (SIDES); slope (-, rise over run) for cross_slope and crown."""
+    shape: str
+    height: float = 0.0
+    length: float = 1.0
+    x0: float = 0.0
+    side: str = "both"
+    slope: float = 0.0
+
+    def __post_init__(self):
+        if self.shape not in SHAPES:
+            raise ValueError(f"road shape {self.shape!r} is not known: valid shapes are {list(SHAPES)}")
+        if self.side not in SIDES:
+            raise ValueError(f"road side {self.side!r} is not known: valid sides are {list(SIDES)}")
+        if not self.length > 0.0:
+            raise ValueError(f"road length {self.length!r} must be > 0")
+
+    def vector(self):
+        return [OBSTACLE, SHAPES.index(self.shape), self.height, self.length, self.x0, SIDES.index(self.side),
+                self.slope]
+
+    def start_pose(self):
+        """Rolled onto a cross slope (atan g about the x axis through the steer axle's ground point: the plane
+        z = 0 becomes z = g y); lowered onto a crown by its fall at the wheel paths (|y| = 0.95 m)."""
+        if self.shape == "cross_slope":
+            return float(np.arctan(self.slope)), 0.0
+        if self.shape == "crown":
+            return 0.0, -self.slope * CROWN_WHEEL_Y
+        return 0.0, 0.0
+
+
+@nb.njit(inline="always")
+def _grid(road, x, y):
+    x0, dx, nx = road[1], road[2], int(road[3])
+    y0, dy, ny = road[4], road[5], int(road[6])
+    u = (x - x0) / dx
+    dzu = 1.0                     # d(u)/dx inside the grid; 0 where the edge value is held
+    if u <= 0.0:
+        u, dzu = 0.0, 0.0
+    elif u >= nx - 1:
+        u, dzu = nx - 1.0, 0.0
+    i = min(int(u), nx - 2)
+    fu = u - i
+    if ny == 1:
+        z0 = road[GRID_HEADER + i]
+        z1 = road[GRID_HEADER + i + 1]
+        zx = dzu * (z1 - z0) / dx
+        n = np.sqrt(1.0 + zx * zx)
+        return z0 + fu * (z1 - z0), -zx / n, 0.0, 1.0 / n
+    v = (y - y0) / dy
+    dzv = 1.0
+    if v <= 0.0:
+        v, dzv = 0.0, 0.0
+    elif v >= ny - 1:
+        v, dzv = ny - 1.0, 0.0
+    j = min(int(v), ny - 2)
+    fv = v - j
+    k = GRID_HEADER + i * ny + j
+    z00, z01, z10, z11 = road[k], road[k + 1], road[k + ny], road[k + ny + 1]
+    za = z00 + fv * (z01 - z00)          # at x_i
+    zb = z10 + fv * (z11 - z10)          # at x_i+1
+    zx = dzu * (zb - za) / dx
+    zy = dzv * ((z01 - z00) + fu * (z11 - z10 - z01 + z00)) / dy
+    n = np.sqrt(1.0 + zx * zx + zy * zy)
+    return za + fu * (zb - za), -zx / n, -zy / n, 1.0 / n
+
+
+@nb.njit(inline="always")
+def _obstacle(road, x, y):
+    shape, h, L, x0, side, g = int(road[1]), road[2], road[3], road[4], int(road[5]), road[6]
+    if shape == 3:                                # cross_slope
+        n = np.sqrt(1.0 + g * g)
+        return g * y, 0.0, -g / n, 1.0 / n
+    if shape == 4:                                # crown
+        gy = -g if y >= 0.0 else g
+        n = np.sqrt(1.0 + g * g)
+        return -g * abs(y), 0.0, -gy / n, 1.0 / n
+    if (side == 1 and y < 0.0) or (side == 2 and y >= 0.0):
+        return 0.0, 0.0, 0.0, 1.0
+    s = x - x0
+    if s <= 0.0:
+        return 0.0, 0.0, 0.0, 1.0
+    if shape == 2:                                # step
+        if s >= L:
+            return h, 0.0, 0.0, 1.0
+        w = np.pi / L
+        z = 0.5 * h * (1.0 - np.cos(w * s))
+        zx = 0.5 * h * w * np.sin(w * s)
+    else:                                         # bump, pothole
+        if s >= L:
+            return 0.0, 0.0, 0.0, 1.0
+        a = h if shape == 0 else -h
+        w = 2.0 * np.pi / L
+        z = 0.5 * a * (1.0 - np.cos(w * s))
+        zx = 0.5 * a * w * np.sin(w * s)
+    n = np.sqrt(1.0 + zx * zx)
+    return z, -zx / n, 0.0, 1.0 / n
+
 
 @nb.njit(inline="always")
 def surface(road, x, y):
     """(height m, normal x, y, z) of the road at ground point (x, y); road = a surface's vector()."""
+    kind = road[0]
+    if kind == GRID:
+        return _grid(road, x, y)
+    if kind == OBSTACLE:
+        return _obstacle(road, x, y)
     return 0.0, 0.0, 0.0, 1.0
+
+
+@nb.njit(cache=True)
+def heights(road, x, y):
+    """Road heights (m) at the points (x[k], y[k]) (for tools and tests: the kernel the tire uses)."""
+    out = np.empty(x.size)
+    for k in range(x.size):
+        out[k] = surface(road, x[k], y[k])[0]
+    return out

@@ -99,6 +99,9 @@ class VehicleSim:
         for name, (o, _, _) in blocks.items():
             ctx[name] = self.out.ctypes.data + 8 * o
         self.ctx = ctx
+        roll, dz = road.start_pose()          # the design pose set on the road's plane at the start
+        self.data.qpos[2] += dz
+        self.data.qpos[3:7] = (np.cos(0.5 * roll), np.sin(0.5 * roll), 0.0, 0.0)
         native.register(self, self.data, ctx, callback.vehicle_passive)
 
     @property

@@ -1,0 +1,275 @@
+"""Roads (vehicle/road.py, road_profiles.py, crg.py) and the [road] scenario section.
+
+* ISO 8608: the displacement PSD recomputed (Welch) from generated profiles lies inside the class's limits (a
+  factor 2 around the class mean) and within 10 % of the mean, with the slope w = 2; the coherent tracks' cross
+  spectrum follows the isotropic model 2 pi n B K_1(2 pi n B); independent tracks are incoherent.
+* The kernel: bilinear grid heights at nodes and cell centres, normals against finite differences, the
+  obstacles' closed forms.
+* A constant cross-slope is the tilt table rotated: the vehicle standing on a slope of grade g matches, tire by
+  tire, the one on the flat road with gravity tilted by atan g (rotation invariance: the same lean relative to
+  the road, the same tire forces); driven across it, the tire forces balance the weight: sum F_z = W cos(theta),
+  sum F_y = W sin(theta).
+* A bump's onset at each axle comes at (bump position - axle start position) / speed.
+* OpenCRG: a surface written as an ASCII (LRFI) CRG file reads back with its heights.
+* Scenario errors name the field.
+"""
+import math
+import warnings
+
+import mujoco
+import numba as nb
+import numpy as np
+import pytest
+
+from semiroll.maneuvers.run import simulate, tilt_gravity
+from semiroll.maneuvers.scenario import ScenarioError, ScenarioWarning, resolve, scenario_road
+from semiroll.pneumatics.units import G0, MPH
+from semiroll.vehicle import road as R
+from semiroll.vehicle import road_profiles as P
+from semiroll.vehicle.sim import VehicleSim
+
+
+@nb.njit
+def _kernel(vec, x, y):
+    return R.surface(vec, x, y)
+
+
+def _surface(road, x, y):
+    """The tire's surface kernel at (x, y) on `road`."""
+    return _kernel(np.asarray(road.vector(), np.float64), float(x), float(y))
+
+
+@pytest.mark.parametrize("iso_class", ["A", "C", "E", "H"])
+def test_iso8608_psd_matches_the_class(iso_class):
+    x, z_l, z_r = P.profile(iso_class, 4000.0, seed=7, tracks="independent")
+    for z in (z_l, z_r):
+        n, g = P.measured_psd(z, P.DX)
+        gd = P.fitted_gd_n0(n, g)
+        mean = P.CLASSES[iso_class]
+        assert mean / P.CLASS_FACTOR < gd < mean * P.CLASS_FACTOR          # the standard's band
+        assert gd == pytest.approx(mean, rel=0.10)
+        assert P.classify(gd) == iso_class
+        sel = (n >= P.BAND[0] * 2) & (n <= P.BAND[1] / 2)
+        slope = np.polyfit(np.log(n[sel]), np.log(g[sel]), 1)[0]
+        assert slope == pytest.approx(-P.WAVINESS, abs=0.1)
+
+
+def test_track_models():
+    from scipy.signal import csd, welch
+    nper = 4000
+    _, z_l, z_r = P.profile("C", 8000.0, seed=3, tracks="coherent")
+    n, c = csd(z_l, z_r, fs=1 / P.DX, nperseg=nper)
+    _, a = welch(z_l, fs=1 / P.DX, nperseg=nper)
+    for lo, hi in ((0.02, 0.04), (0.05, 0.1), (0.1, 0.2), (0.2, 0.4)):
+        sel = (n >= lo) & (n < hi)
+        assert np.mean(c[sel].real) / np.mean(a[sel]) == pytest.approx(
+            np.mean(P.coherence(n[sel]) * a[sel]) / np.mean(a[sel]), abs=0.06)
+    _, z_l, z_r = P.profile("C", 8000.0, seed=3, tracks="independent")
+    n, c = csd(z_l, z_r, fs=1 / P.DX, nperseg=nper)
+    sel = (n >= 0.02) & (n < 0.2)
+    assert abs(np.mean(c[sel].real) / np.mean(welch(z_l, fs=1 / P.DX, nperseg=nper)[1][sel])) < 0.06
+    _, z_l, z_r = P.profile("C", 100.0, seed=3, tracks="identical")
+    assert np.array_equal(z_l, z_r)
+    assert P.road("C", 100.0, 3, "identical").z.shape[1] == 1
+    # the same seed gives the same road; the tracks sit on the grid's rows y = -0.5 (right), +0.5 (left)
+    g = P.road("B", 200.0, 5, "coherent")
+    assert np.array_equal(g.z, P.road("B", 200.0, 5, "coherent").z)
+    k = 1000
+    xk = g.x0 + k * g.dx
+    assert _surface(g, xk, 0.9)[0] == g.z[k, 1] and _surface(g, xk, -1.2)[0] == g.z[k, 0]
+
+
+def test_flat_road_is_the_plane():
+    assert _surface(R.FlatRoad(), 3.0, -2.0) == (0.0, 0.0, 0.0, 1.0)
+
+
+def test_grid_bilinear_and_normal():
+    rng = np.random.default_rng(1)
+    z = rng.normal(0, 0.01, (6, 4))
+    g = R.GridRoad(-1.0, 0.5, -1.0, 0.4, z)
+    assert _surface(g, -1.0 + 2 * 0.5, -1.0 + 3 * 0.4)[0] == pytest.approx(z[2, 3], abs=1e-15)
+    xc, yc = -1.0 + 2.5 * 0.5, -1.0 + 1.5 * 0.4
+    assert _surface(g, xc, yc)[0] == pytest.approx(z[2:4, 1:3].mean(), abs=1e-15)
+    h = 1e-6
+    zc, nx, ny, nz = _surface(g, xc + 0.07, yc - 0.03)
+    zx = (_surface(g, xc + 0.07 + h, yc - 0.03)[0] - _surface(g, xc + 0.07 - h, yc - 0.03)[0]) / (2 * h)
+    zy = (_surface(g, xc + 0.07, yc - 0.03 + h)[0] - _surface(g, xc + 0.07, yc - 0.03 - h)[0]) / (2 * h)
+    assert (nx / nz, ny / nz) == pytest.approx((-zx, -zy), abs=1e-7)
+    assert nx * nx + ny * ny + nz * nz == pytest.approx(1.0, abs=1e-15)
+    assert _surface(g, -50.0, 50.0)[0] == z[0, -1]            # the edge value held beyond the grid
+
+
+def test_obstacle_shapes():
+    h, L, x0 = 0.0762, 0.5, 10.0
+    bump = R.ObstacleRoad("bump", h, L, x0)
+    assert _surface(bump, x0 + L / 2, 0.9)[0] == pytest.approx(h, abs=1e-15)
+    assert _surface(bump, x0 + L / 4, -0.9)[0] == pytest.approx(h / 2, abs=1e-15)
+    assert _surface(bump, x0 - 0.01, 0.9)[0] == 0.0 and _surface(bump, x0 + L + 0.01, 0.9)[0] == 0.0
+    zx = h * math.pi / L                                    # slope at the quarter point
+    assert _surface(bump, x0 + L / 4, 0.0)[1:] == pytest.approx((-zx / math.hypot(1, zx), 0.0, 1 / math.hypot(1, zx)))
+    left = R.ObstacleRoad("bump", h, L, x0, "left")
+    assert _surface(left, x0 + L / 2, 0.9)[0] == pytest.approx(h) and _surface(left, x0 + L / 2, -0.9)[0] == 0.0
+    assert _surface(R.ObstacleRoad("pothole", 0.05, L, x0), x0 + L / 2, 1.0)[0] == pytest.approx(-0.05)
+    step = R.ObstacleRoad("step", 0.03, L, x0)
+    assert _surface(step, x0 + L / 2, 1.0)[0] == pytest.approx(0.015) and _surface(step, x0 + 5, 1.0)[0] == 0.03
+    slope = R.ObstacleRoad("cross_slope", slope=0.04)
+    z, nx, ny, nz = _surface(slope, 3.0, -1.0)
+    assert z == pytest.approx(-0.04) and (nx, ny, nz) == pytest.approx((0.0, -0.04 / math.hypot(1, .04),
+                                                                        1 / math.hypot(1, .04)))
+    crown = R.ObstacleRoad("crown", slope=0.02)
+    assert _surface(crown, 0.0, 1.0)[0] == pytest.approx(-0.02) == _surface(crown, 0.0, -1.0)[0]
+    assert _surface(crown, 0.0, 1.0)[2] > 0 > _surface(crown, 0.0, -1.0)[2]
+
+
+def test_cross_slope_is_the_tilt_table_rotated():
+    """The vehicle standing on a 6 % cross slope against the one on the flat road under gravity tilted by atan 0.06:
+    the same tire forces and suspension state (rotation invariance), and the static balance of the weight."""
+    g = 0.06
+    theta = math.atan(g)
+    on_slope = VehicleSim(road=R.ObstacleRoad("cross_slope", slope=g))
+    tilted = VehicleSim()
+    tilted.model.opt.gravity[:] = tilt_gravity(g)
+    for sim in (on_slope, tilted):
+        mujoco.mj_step(sim.model, sim.data, 3000)
+        assert sim.status == 0
+    fz_s, fz_t = on_slope.tire_loads(), tilted.tire_loads()
+    assert np.allclose(fz_s, fz_t, rtol=1e-5, atol=1e-3)
+    fy_s = on_slope.state["wheel_state"]["fy"]
+    assert np.allclose(fy_s, tilted.state["wheel_state"]["fy"], rtol=1e-5, atol=1e-2)
+    assert np.allclose(on_slope.spring_heights(), tilted.spring_heights(), atol=1e-8)
+    # roll: on the slope the tilt table's lean relative to the road plus the road's theta
+    for body in (on_slope.topology.tractor_body, on_slope.topology.trailer_body):
+        roll_s = math.atan2(on_slope.data.xmat[body][7], on_slope.data.xmat[body][8])
+        roll_t = math.atan2(tilted.data.xmat[body][7], tilted.data.xmat[body][8])
+        assert roll_s == pytest.approx(theta + roll_t, abs=1e-6)
+        assert roll_s - theta > 0.0               # leaning down the slope (left side up)
+
+
+def test_cross_slope_static_balance():
+    """Driven straight at 30 mph across a 6 % slope (the driver holds the lane): once settled the tires carry the
+    weight's components normal to and along the road, sum F_z = W cos(theta), sum F_y = W sin(theta) (F_y + = to
+    the left, up the slope), and the units lean down the slope on their suspensions."""
+    from semiroll.maneuvers.paths import straight
+    g, v = 0.06, 30 * MPH
+    theta = math.atan(g)
+    sim = VehicleSim(road=R.ObstacleRoad("cross_slope", slope=g), path=straight(400.0), speed=v)
+    sim.set_speed(v)
+    fy, fz = [], []
+    for k in range(20):
+        mujoco.mj_step(sim.model, sim.data, 500)
+        if sim.data.time > 7.9:
+            fy.append(sim.state["wheel_state"]["fy"].sum())
+            fz.append(sim.state["wheel_state"]["fz"].sum())
+    assert sim.status == 0
+    weight = float(sim.model.body_mass.sum()) * G0
+    assert np.mean(fz) == pytest.approx(weight * math.cos(theta), rel=1e-4)
+    assert np.mean(fy) == pytest.approx(weight * math.sin(theta), rel=0.01)
+    b = sim.topology.trailer_body
+    assert math.atan2(sim.data.xmat[b][7], sim.data.xmat[b][8]) > theta
+
+
+def test_bump_onset_at_each_axle():
+    """3-in bump across both tracks 20 m ahead at 20 mph: each axle's load first rises when its wheel centre
+    reaches the bump (found from the recorded poses), after (20 m - the axle's start x) of travel, at that
+    distance over the speed (held within 3 % by the PI speed control after its start). The onset is the first
+    sample whose load leaves its linear trend (second difference above 200 N at 1 kHz: the bump's curvature at its
+    foot gives ~400 N per ms, the suspension's own motion ~20 N)."""
+    v, x0 = 20 * MPH, 20.0
+    sc = resolve({}, ["maneuver.kind='straight'", "maneuver.speed_mph=20", "maneuver.duration_s=3.2",
+                      "road.kind='obstacle'", f"road.position_m={x0}", "road.length_m=0.5", "output.trace_hz=1000"])
+    res = simulate(sc, progress=False)
+    tr = res.trace.to_pandas()
+    t = tr["time_s"].to_numpy()
+    assert np.all(np.abs(tr["speed_mps"].to_numpy() - v) < 0.03 * v)
+    sim = VehicleSim()
+    m, d = sim.model, sim.data
+    qpos = np.column_stack([res.poses.column(f"qpos_{i}").to_numpy() for i in range(m.nq)])
+    checked = 0
+    for axle in ("tractor_a0", "tractor_a1", "tractor_a2", "trailer_a1", "trailer_a2"):
+        wheel = next(w for w in sim.topology.wheels if sim.topology.axles[w.axle].name == axle and w.side == "left")
+        x_wheel = np.empty(t.size)
+        for k in range(t.size):
+            d.qpos[:] = qpos[k]
+            mujoco.mj_kinematics(m, d)
+            x_wheel[k] = d.xpos[wheel.body][0]
+        if x_wheel[-1] < x0 + 0.1:
+            continue
+        reach = int(np.argmax(x_wheel >= x0))            # first sample with the wheel centre over the bump
+        assert t[reach] == pytest.approx((x0 - x_wheel[0]) / v, rel=0.02), axle
+        f = tr[f"fz_{axle}_left_n"].to_numpy().astype(np.float64)
+        d2 = np.abs(np.diff(f, 2))                        # d2[k] = f[k+2] - 2 f[k+1] + f[k]
+        window = np.arange(reach - 100, reach + 20)
+        onset = window[np.argmax(d2[window - 2] > 200.0)]
+        assert d2[window - 2].max() > 200.0, axle
+        assert abs(onset - reach) <= 1, (axle, onset, reach)      # within one sample (1 ms)
+        checked += 1
+    assert checked >= 3
+
+
+def test_crg_round_trip(tmp_path):
+    """An LRFI (ASCII) CRG file written here by hand: 1.0 m along u, 0.25 m steps, 5 long sections from v = -1
+    (right) to +1 m (left); read back, the road has the file's heights less the reference point's (the OpenCRG
+    API's default modifier sets the height at u = 0, v = 0 to zero) and interpolates bilinearly between them."""
+    pytest.importorskip("pycrg")
+    from semiroll.vehicle.crg import read_crg
+    u = np.arange(0.0, 1.0001, 0.25)
+    v = np.linspace(-1.0, 1.0, 5)
+    z = 0.01 * np.add.outer(np.sin(3 * u), 0.5 * v ** 2)     # (nu, nv)
+    lines = ["$CT", "hand-written test surface", "$", "$ROAD_CRG",
+             "reference_line_start_u = 0.0", "reference_line_end_u = 1.0", "reference_line_increment = 0.25",
+             "long_section_v_right = -1.0", "long_section_v_left = 1.0", "long_section_v_increment = 0.5", "$",
+             "$KD_DEFINITION", "#:LRFI", "U:reference line u,m,0.0,0.25"]
+    lines += [f"D:long section {k + 1},m" for k in range(v.size)] + ["$", "$" * 72]
+    lines += ["".join(f"{x:10.7f}" for x in row) for row in z]      # LRFI: 10-character fields
+    path = tmp_path / "surface.crg"
+    path.write_text("\n".join(lines) + "\n")
+    road = read_crg(path)
+    z_ref = z - z[0, 2]
+    for i in range(u.size):
+        for j in range(v.size):
+            assert _surface(road, u[i], v[j])[0] == pytest.approx(z_ref[i, j], abs=1e-7)
+    mid = 0.25 * (z_ref[1, 1] + z_ref[1, 2] + z_ref[2, 1] + z_ref[2, 2])
+    assert _surface(road, 0.375, -0.25)[0] == pytest.approx(mid, abs=1e-7)
+    sc = resolve({}, ["road.kind='crg'", f"road.file='{path}'"])
+    assert np.array_equal(scenario_road(sc).z, road.z)
+
+
+@pytest.mark.parametrize("sets, needle", [
+    (["road.kind='gravel'"], "road.kind = 'gravel' is not allowed"),
+    (["road.kind='iso8608'", "road.iso_class='J'"], "road.iso_class = 'J' is not allowed"),
+    (["road.kind='iso8608'", "road.seed=1.5"], "road.seed = 1.5 must be a whole number"),
+    (["road.kind='iso8608'", "road.seed=-1"], "road.seed = -1 is out of range"),
+    (["road.kind='iso8608'", "road.tracks='left'"], "road.tracks = 'left' is not allowed with road.kind = 'iso8608'"),
+    (["road.kind='obstacle'", "road.tracks='coherent'"], "road.tracks = 'coherent' is not allowed"),
+    (["road.kind='obstacle'", "road.shape='ramp'"], "road.shape = 'ramp' is not allowed"),
+    (["road.kind='obstacle'", "road.height_m=0"], "road.height_m = 0 must be > 0 for a bump"),
+    (["road.kind='obstacle'", "road.height_m=2"], "road.height_m = 2 is out of range"),
+    (["road.kind='obstacle'", "road.length_m=0"], "road.length_m = 0 is out of range"),
+    (["road.kind='crg'"], "road.file must name an OpenCRG file"),
+    (["road.kind='crg'", "road.file='/nonexistent.crg'"], "road.file = '/nonexistent.crg' is not a file"),
+    (["road.depth=1"], "road.depth is not a known field"),
+    (["maneuver.kind='straightish'"], "maneuver.kind = 'straightish' is not allowed"),
+])
+def test_scenario_errors_name_the_field(sets, needle):
+    with pytest.raises(ScenarioError) as e:
+        resolve({}, sets)
+    assert needle in str(e.value)
+
+
+def test_unused_road_fields_warn_and_defaults_resolve():
+    with pytest.warns(ScenarioWarning, match="road.iso_class = 'B' is ignored"):
+        resolve({}, ["road.kind='obstacle'", "road.iso_class='B'"])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sc = resolve({}, ["road.kind='iso8608'"])
+    assert sc["road"]["tracks"] == "coherent"
+    assert resolve({}, ["road.kind='obstacle'"])["road"]["tracks"] == "both"
+    assert isinstance(scenario_road(resolve({})), R.FlatRoad)
+
+
+def test_crg_error_names_the_field(tmp_path):
+    bad = tmp_path / "bad.crg"
+    bad.write_text("not a crg file\n")
+    sc = resolve({}, ["road.kind='crg'", f"road.file='{bad}'"])
+    with pytest.raises(ScenarioError, match="road.file"):
+        scenario_road(sc)

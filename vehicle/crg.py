@@ -1,0 +1,57 @@
+"""OpenCRG road surfaces (ASAM OpenCRG, .crg: the format road scanners and TruckSim/CarSim users exchange) read into
+the GridRoad the tire contact evaluates (vehicle/road.py).
+
+The file is loaded and evaluated by the OpenCRG C API itself, through `pycrg` (Apache-2.0 Python bindings of the
+ASAM OpenCRG C API 2.0.1, binary wheels): every CRG data format (ASCII LRFI/LDFI, binary KRBI/KDBI), curved
+reference lines, slope and banking, and the file's modifiers are handled as the reference implementation does,
+including its default modifiers (the height at the reference point, u start and v = 0, is set to 0). The
+surface is sampled with `xy_to_z_many` on a regular x-y grid over the reference line's bounding box, at the
+file's own increments (du along x, dv across); beyond the road's lateral edge the API's border mode (keep the
+edge value) applies, and beyond the grid the edge values are held (GridRoad). The ground frame is the file's:
+the vehicle starts at x = y = 0 heading +x, so a file whose reference line starts at the origin along +x is run
+along its length.
+
+Evaluated alternative: reading the ASCII format directly would cover LRFI/LDFI files only and re-implement the
+reference line's geometry and the modifiers; `pycrg` installs from a wheel here and matches the C API, so it is used.
+"""
+import numpy as np
+
+from .road import GridRoad
+
+MAX_NODES = 20_000_000     # samples of the gridded surface (160 MB): a larger file asks for a coarser grid
+
+
+class CrgError(ValueError):
+    """A CRG file that cannot be read or used; the message says why."""
+
+
+def read_crg(path):
+    """The GridRoad of OpenCRG file `path` (module doc)."""
+    try:
+        import pycrg
+    except ImportError:
+        raise CrgError("reading OpenCRG files needs the pycrg package (pip install pycrg)") from None
+    try:
+        surface = pycrg.RoadSurface.open(str(path))
+    except (pycrg.OpenCRGError, OSError, ValueError) as e:
+        raise CrgError(f"not a readable OpenCRG file: {e}") from None
+    with surface:
+        g = surface.grid()
+        du, dv = surface.increments()
+        v0, v1 = surface.v_range()
+        # the bounding box of the road: reference line +- its widths
+        reach = max(abs(v0), abs(v1))
+        x0, x1 = float(np.min(g.x)) - reach, float(np.max(g.x)) + reach
+        y0, y1 = float(np.min(g.y)) - reach, float(np.max(g.y)) + reach
+        nx = int(round((x1 - x0) / du)) + 1
+        ny = int(round((y1 - y0) / dv)) + 1
+        if nx * ny > MAX_NODES:
+            raise CrgError(f"{nx} x {ny} samples at the file's increments ({du:g} m, {dv:g} m) exceed the "
+                           f"{MAX_NODES} allowed")
+        xs = x0 + du * np.arange(nx)
+        ys = y0 + dv * np.arange(ny)
+        X, Y = np.meshgrid(xs, ys, indexing="ij")
+        z = np.asarray(surface.xy_to_z_many(X.ravel(), Y.ravel()), np.float64).reshape(nx, ny)
+    if not np.all(np.isfinite(z)):
+        raise CrgError("the surface evaluates to non-finite heights inside its bounding box")
+    return GridRoad(x0, du, y0, dv, z)
