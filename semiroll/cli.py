@@ -1,4 +1,4 @@
-"""Command line: every ``semiroll`` subcommand (run, replay, plot, sweep, bench, model, study, report), a thin layer
+"""Command line: every ``semiroll`` subcommand (run, replay, plot, sweep, bench, model, study, report, road), a thin
 over the library functions (maneuvers/run.py, maneuvers/sweep.py, maneuvers/study.py, viz/replay.py, viz/plot.py,
 viz/report.py, vehicle/benches.py).
 
@@ -24,6 +24,8 @@ DIR/<bench>.png (viz/bench_figures.py):
   half-suspension  half-suspension.csv, half-suspension.png
   raise-lower      raise-lower.csv, raise-lower.png
 CSV files: comma separated, one header line of column names, SI units (see the column names).
+``semiroll road [SCENARIO] [--set ...] --length M --out road.csv``: the scenario's road surface along both wheel
+tracks (x_m,z_left_m,z_right_m every 0.05 m; vehicle/road.py tracks), to check or plot the road a run used.
 ``semiroll bench airspring`` (and ``all``) accept --freq, --amp-in, --h0-in, --p0-psig, --ks. Bad option values
 exit with status 2 and a one-line message naming the option, its value and the valid range.
 """
@@ -45,7 +47,7 @@ from semiroll.pneumatics.airspring import TRACTOR_AIRSPRING
 from semiroll.pneumatics.gas import Gas
 from semiroll.pneumatics.units import IN, PSI
 
-COMMANDS = ("run", "replay", "plot", "sweep", "bench", "model", "study", "report")
+COMMANDS = ("run", "replay", "plot", "sweep", "bench", "model", "study", "report", "road")
 BENCH_NAMES = ("airspring", "valve", "pipe", "half-suspension", "raise-lower")
 AIRSPRING_DEFAULTS = dict(freq=0.25, amp_in=1.0, h0_in=10.5, p0_psig=70.0, ks=2.0)   # = benches.airspring()'s
 # defaults (Table 4-2; checked by tests/test_benches.py), kept here so that --help does not import the solver
@@ -163,6 +165,15 @@ def build_parser():
                     help="override a scenario field (repeatable), e.g. --set vehicle.load=half")
     rn.add_argument("--out", required=True, metavar="DIR", help="run directory (created, or replaced whole)")
     rn.add_argument("--rrd", action="store_true", help="also write DIR/replay.rrd (Rerun replay; see semiroll replay)")
+    rd = sub.add_parser("road", help="write the road surface of a scenario along both wheel tracks as CSV",
+                        description="Write the road a run of the scenario would use, along the left and right wheel "
+                                    "tracks (y = +/-0.95 m), every 0.05 m from x = 0 (the steer axle's start): "
+                                    "columns x_m, z_left_m, z_right_m.")
+    rd.add_argument("scenario", nargs="?", help="scenario TOML file; default: the defaults (a flat road)")
+    rd.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                    help="override a scenario field (repeatable), e.g. --set road.kind=iso8608")
+    rd.add_argument("--length", type=float, required=True, metavar="M", help="length of road to write (m)")
+    rd.add_argument("--out", required=True, metavar="FILE", help="CSV file to write (replaced)")
     rp = sub.add_parser("replay", help="replay a run in the Rerun viewer (or render a PNG headless)",
                         description="Write DIR/replay.rrd (trace channels, 3-D vehicle, road, blueprint) if it is "
                                     "missing or older than the trace, then open it in the Rerun viewer, or with "
@@ -252,8 +263,31 @@ def _scenario(args):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", ScenarioWarning)
         sc = load(scenario_file(args.scenario), args.set) if args.scenario else resolve(None, args.set)
-    _warn("run", [str(w.message) for w in caught if issubclass(w.category, ScenarioWarning)])
+    _warn(args.command, [str(w.message) for w in caught if issubclass(w.category, ScenarioWarning)])
     return sc
+
+
+ROAD_LENGTH_MAX = 100_000.0     # m, semiroll road --length
+
+
+def _road_command(args):
+    from semiroll.maneuvers.scenario import scenario_road
+    from semiroll.vehicle.road import TRACK_CSV_DX, tracks
+    if not (math.isfinite(args.length) and 0.0 < args.length <= ROAD_LENGTH_MAX):
+        raise BadInput(f"--length = {args.length!r} is out of range: valid range is (0, {ROAD_LENGTH_MAX:g}] m")
+    sc = _scenario(args)
+    x, z_left, z_right = tracks(scenario_road(sc), args.length)
+    try:
+        with open(args.out, "w") as f:
+            f.write("x_m,z_left_m,z_right_m\n")
+            for row in zip(x, z_left, z_right):
+                f.write(",".join(repr(float(v)) for v in row) + "\n")
+    except OSError as e:
+        raise BadInput(f"--out = {args.out!r} cannot be written: {e.strerror or e}") from None
+    print(f"road: {sc['road']['kind']}; {x.size} points every {TRACK_CSV_DX:g} m over {args.length:g} m; "
+          f"height {min(z_left.min(), z_right.min()):.4f} .. {max(z_left.max(), z_right.max()):.4f} m; "
+          f"wrote {args.out}")
+    return 0
 
 
 def _run_command(args):
@@ -479,7 +513,7 @@ def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(argv)
     handlers = {"run": _run_command, "replay": _replay_command, "plot": _plot_command, "sweep": _sweep_command,
-                "study": _study_command, "report": _report_command}
+                "study": _study_command, "report": _report_command, "road": _road_command}
     try:
         if args.command == "model":
             return _model_command(parser, args)

@@ -36,14 +36,16 @@ def test_oe_and_balanced_share_one_channel_list(sims):
     ba, oe = (CH.trace_channels(CH.topology_of(sims[k])) for k in ("balanced", "oe"))
     assert ba == oe
     names = [c.name for c in ba]
-    assert len(set(names)) == len(names) == 56
+    assert len(set(names)) == len(names) == 64
     entities = [c.entity for c in ba if c.name != "time_s"]
     assert len(set(entities)) == len(entities)
     # one group, one unit: a panel of a group never mixes units
     for group in {c.group for c in ba}:
         assert len({c.unit for c in CH.select(ba, group)}) == 1, group
-    counts = {g: len(CH.select(ba, g)) for g in ("pressure", "airspring_force", "valve_flow", "tire_load", "roll")}
-    assert counts == {"pressure": 8, "airspring_force": 8, "valve_flow": 4, "tire_load": 10, "roll": 2}
+    counts = {g: len(CH.select(ba, g)) for g in ("pressure", "airspring_force", "valve_flow", "tire_load", "roll",
+                                                 "front_rear_dp", "vertical_accel", "vertical_accel_wk")}
+    assert counts == {"pressure": 8, "airspring_force": 8, "valve_flow": 4, "tire_load": 10, "roll": 2,
+                      "front_rear_dp": 4, "vertical_accel": 2, "vertical_accel_wk": 2}
 
 
 def test_tire_load_channels_carry_the_vehicle_weight_at_the_start(tmp_path):

@@ -273,3 +273,34 @@ def test_crg_error_names_the_field(tmp_path):
     sc = resolve({}, ["road.kind='crg'", f"road.file='{bad}'"])
     with pytest.raises(ScenarioError, match="road.file"):
         scenario_road(sc)
+
+
+def test_road_command_writes_both_tracks(tmp_path):
+    """`semiroll road`: x every 0.05 m from 0, the left and right tracks' heights from the tire's kernel (a bump
+    on the left track only: its crest on the left, nothing on the right); bad --length exits 2 naming it."""
+    from semiroll.cli import main
+    out = tmp_path / "road.csv"
+    assert main(["road", "--set", "road.kind='obstacle'", "--set", "road.tracks='left'", "--set",
+                 "road.position_m=10", "--set", "road.length_m=0.5", "--length", "20", "--out", str(out)]) == 0
+    data = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert out.read_text().splitlines()[0] == "x_m,z_left_m,z_right_m"
+    assert data.shape == (401, 3) and np.allclose(np.diff(data[:, 0]), 0.05)
+    crest = int(np.argmax(data[:, 1]))
+    assert data[crest, 0] == pytest.approx(10.25) and data[crest, 1] == pytest.approx(0.0762)
+    assert np.all(data[:, 2] == 0.0)
+    assert main(["road", "--length", "0", "--out", str(out)]) == 2
+
+
+def test_flat_straight_run_has_no_dynamic_load():
+    """Straight at 50 mph on the flat road: once the start has settled the tire forces are constant, DLC = 0
+    (below 1e-4), the load-sharing coefficients equal the static ones and a_w = 0 (below 1e-3 m/s^2)."""
+    from semiroll.maneuvers import ride
+    sc = resolve({}, ["maneuver.kind='straight'", "maneuver.speed_mph=50", "maneuver.duration_s=12"])
+    res = simulate(sc, progress=False)
+    tr = res.trace.to_pandas()
+    tail = tr["time_s"] > 9.0
+    for c in tr.columns:
+        if c.startswith("fz_"):
+            assert ride.tire_force_measures(tr[c][tail])["dlc"] < 1e-4, c
+    assert ride.rms(tr["driver_seat_az_wk_mps2"][tail]) < 1e-3
+    assert set(res.summary["dlc"]) == {"tractor_a0", "tractor_a1", "tractor_a2", "trailer_a1", "trailer_a2"}

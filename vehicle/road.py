@@ -186,6 +186,17 @@ def surface(road, x, y):
     return 0.0, 0.0, 0.0, 1.0
 
 
+TRACK_CSV_DX = 0.05     # m, spacing of `tracks`
+
+
+def tracks(road, length, dx=TRACK_CSV_DX, track_y=CROWN_WHEEL_Y):
+    """(x, z_left, z_right) (m) of `road` (a surface dataclass) along the wheel tracks y = +/- track_y from x = 0
+    to `length` every dx: what `semiroll road` writes."""
+    x = np.arange(int(np.floor(length / dx + 1e-9)) + 1) * dx
+    vec = np.asarray(road.vector(), np.float64)
+    return x, heights(vec, x, np.full(x.size, track_y)), heights(vec, x, np.full(x.size, -track_y))
+
+
 @nb.njit(cache=True)
 def heights(road, x, y):
     """Road heights (m) at the points (x[k], y[k]) (for tools and tests: the kernel the tire uses)."""
