@@ -275,34 +275,38 @@ def _ride_start(sc, sim, speed):
 
 
 def _ride_summary(channels, tr, t0):
-    """Ride and road-loading measures (maneuvers/ride.py) over t >= t0: per axle (keyed by axle name) the DLC
-    (`dlc`: the mean of its two sides'), per side DLC, mean, peak, 95th percentile and the fourth-power factor;
-    load sharing of each tandem; pitch and roll (std, peak to peak) per unit; W_k-weighted r.m.s. vertical
-    acceleration a_w at the ride points; the tandems' front/rear pressure difference (r.m.s., max |.|)."""
+    """Ride and road-loading measures (maneuvers/ride.py) over t >= t0, each a flat {name: value} table: per axle
+    (keyed by axle name) `dlc` (the mean of its two sides'); per axle side (<axle>_<side>, the duals summed)
+    dlc_side, tire_force_peak_n, tire_force_p95_n, fourth_power; per tandem (unit) lsc_front and share_std; pitch
+    and roll (std, peak to peak) per unit; awz_mps2: the W_k-weighted r.m.s. vertical acceleration at the ride
+    points; the tandems' front/rear pressure difference front_rear_dp_rms_pa and _max_pa (per channel)."""
     t = tr["time_s"]
     win = t >= t0
     if np.count_nonzero(win) < 2:
         return {}
-    axles = {}
+    sides = {}
     for c in CH.select(channels, "tire_load"):
-        axles.setdefault(c.name[len("fz_"):-len(f"_{c.side}_n")], {})[c.side] = ride.tire_force_measures(tr[c.name][win])
+        axle = c.name[len("fz_"):-len(f"_{c.side}_n")]
+        sides[(axle, c.side)] = ride.tire_force_measures(tr[c.name][win])
     out = {"ride_window_s": [float(t[win][0]), float(t[win][-1])],
-           "dlc": {a: 0.5 * (m["left"]["dlc"] + m["right"]["dlc"]) for a, m in axles.items()},
-           "tire_force": axles}
-    sharing = {}
+           "dlc": {a: 0.5 * (sides[(a, "left")]["dlc"] + sides[(a, "right")]["dlc"]) for a, _ in sides}}
+    for key, measure in (("dlc_side", "dlc"), ("tire_force_peak_n", "peak_n"), ("tire_force_p95_n", "p95_n"),
+                         ("fourth_power", "fourth_power")):
+        out[key] = {f"{a}_{side}": m[measure] for (a, side), m in sides.items()}
+    lsc, share = {}, {}
     for part in ("tractor", "trailer"):
         f = {k: sum(tr[c.name][win].astype(np.float64) for c in CH.select(channels, "tire_load", part=part, axle=k))
              for k in ("a1", "a2")}
-        lsc, dyn = ride.load_sharing(f["a1"], f["a2"])
-        sharing[part] = {"lsc_front": lsc, "share_std": dyn}
-    out["load_sharing"] = sharing
-    out["pitch_std_deg"] = {u: float(np.std(tr[f"{u}_pitch_deg"][win])) for u in ("tractor", "trailer")}
-    out["pitch_p2p_deg"] = {u: float(np.ptp(tr[f"{u}_pitch_deg"][win])) for u in ("tractor", "trailer")}
-    out["roll_std_deg"] = {u: float(np.std(tr[f"{u}_roll_deg"][win])) for u in ("tractor", "trailer")}
+        lsc[part], share[part] = ride.load_sharing(f["a1"], f["a2"])
+    out["lsc_front"], out["share_std"] = lsc, share
+    units = ("tractor", "trailer")
+    out["pitch_std_deg"] = {u: float(np.std(tr[f"{u}_pitch_deg"][win])) for u in units}
+    out["pitch_p2p_deg"] = {u: float(np.ptp(tr[f"{u}_pitch_deg"][win])) for u in units}
+    out["roll_std_deg"] = {u: float(np.std(tr[f"{u}_roll_deg"][win])) for u in units}
     out["awz_mps2"] = {p: ride.rms(tr[f"{p}_az_wk_mps2"][win]) for p, _ in CH.RIDE_POINTS}
-    out["front_rear_dp_pa"] = {c.name: {"rms": ride.rms(tr[c.name][win]),
-                                        "max_abs": float(np.max(np.abs(tr[c.name][win])))}
-                               for c in CH.select(channels, "front_rear_dp")}
+    dp = CH.select(channels, "front_rear_dp")
+    out["front_rear_dp_rms_pa"] = {c.name: ride.rms(tr[c.name][win]) for c in dp}
+    out["front_rear_dp_max_pa"] = {c.name: float(np.max(np.abs(tr[c.name][win]))) for c in dp}
     return out
 
 

@@ -14,7 +14,8 @@
     [road]      kind = "flat" | "iso8608" | "obstacle" | "crg" (vehicle/road.py, docs/roads.md)
                 iso8608: iso_class = "A".."H", seed (whole number), tracks = "identical" | "independent" |
                 "coherent"; obstacle: shape = "bump" | "pothole" | "step" (height_m, length_m, position_m,
-                tracks = "both" | "left" | "right") | "cross_slope" | "crown" (slope_pct); crg: file
+                tracks = "both" | "left" | "right") | "cross_slope" | "crown" (slope_pct); crg: file;
+                envelope_m: the tire's contact length the road is averaged over (0 = a point contact)
     [output]    trace_hz: a divisor of the 1000-Hz step rate (10, 20, 25, 40, 50, 100, ...)
     [<part>]    any parameter of parameters/<part>.toml by its field name, e.g. [tire] vertical_stiffness = 1.2e6
                 or --set tire.vertical_stiffness=1.2e6 (semiroll.parameters: checked against the file's range);
@@ -59,6 +60,8 @@ STEP_HZ = 1000            # simulation step rate, 1/s: vehicle/model.py's option
 BENT_ROD_MAX = 3.0 * IN   # m: the leveling valve's rod-offset range (pneumatics/layout.py validates +-3 in)
 LEAK_AREA_MAX = math.pi / 4 * BORE["balanced"] ** 2   # m^2, assumed: a hole larger than the bore of the larger
 #                          (balanced, 0.4-in) pipes is a burst line rather than a leak
+TIRE_CONTACT_LENGTH = 0.35   # m: 2 sqrt(2 r0 d), the contact length of the 0.5-m tire at its static deflection
+#                              d = 3-4 cm (27-35 kN per tire, 919 kN/m): 0.34-0.39 m (Rill 2011 ch. 2)
 ROAD_MARGIN = 60.0        # m: paths and road profiles run this far beyond the run's travel (the driver's preview)
 FAILURE_FIELDS = {         # the [failure] fields each kind uses (the others are ignored, with a warning)
     "none": (), "blocked_valve": ("unit", "side"), "bent_rod": ("unit", "side", "size"),
@@ -79,8 +82,9 @@ CHOICES = {
     "road.shape": OBSTACLE_SHAPES,
 }
 ROAD_FIELDS = {            # the [road] fields each kind (obstacle: each shape) uses; the others warn
-    "flat": (), "iso8608": ("iso_class", "seed", "tracks"), "crg": ("file",),
-    **{shape: ("shape", "height_m", "length_m", "position_m", "tracks") for shape in ("bump", "pothole", "step")},
+    "flat": (), "iso8608": ("iso_class", "seed", "tracks", "envelope_m"), "crg": ("file", "envelope_m"),
+    **{shape: ("shape", "height_m", "length_m", "position_m", "tracks", "envelope_m")
+       for shape in ("bump", "pothole", "step")},
     **{shape: ("shape", "slope_pct") for shape in ("cross_slope", "crown")}}
 SEED_MAX = 2 ** 32 - 1
 # field: (default, (lo, hi)) for numbers; (default, None) for strings
@@ -104,7 +108,8 @@ SCHEMA = {
              "length_m": (0.25, (0.01, 1000.0)),       # the seed's bump: 0.06 s per wheel at 1.32 m / 0.32 s
              "position_m": (30.0, (0.0, 10000.0)),     # start of the obstacle, m ahead of the steer axle's start
              "slope_pct": (0.0, (-20.0, 20.0)),        # cross_slope (+ = left side higher), crown
-             "file": ("", None)},
+             "file": ("", None),
+             "envelope_m": (TIRE_CONTACT_LENGTH, (0.0, 1.0))},   # the tire's enveloping; 0 = point contact
 }
 
 
@@ -345,16 +350,16 @@ def scenario_road(sc):
         return road.FlatRoad()
     if kind == "iso8608":
         length = sc["maneuver"]["speed_mph"] * MPH * sc["maneuver"]["duration_s"] + ROAD_MARGIN
-        return road_profiles.road(rd["iso_class"], length, int(rd["seed"]), rd["tracks"])
+        return road_profiles.road(rd["iso_class"], length, int(rd["seed"]), rd["tracks"], envelope=rd["envelope_m"])
     if kind == "crg":
         from semiroll.vehicle.crg import CrgError, read_crg
         try:
-            return read_crg(rd["file"])
+            return read_crg(rd["file"], rd["envelope_m"])
         except CrgError as e:
             raise ScenarioError(f"road.file = {_show(rd['file'])}: {e}") from None
     side = rd["tracks"] if rd["tracks"] else "both"
     return road.ObstacleRoad(rd["shape"], rd["height_m"], rd["length_m"], rd["position_m"], side,
-                             rd["slope_pct"] / 100.0)
+                             rd["slope_pct"] / 100.0, rd["envelope_m"])
 
 
 def scenario_failure(sc):

@@ -29,7 +29,7 @@ from semiroll.vehicle import road_profiles as P
 from semiroll.vehicle.sim import VehicleSim
 
 
-@nb.njit
+@nb.njit(cache=True)
 def _kernel(vec, x, y):
     return R.surface(vec, x, y)
 
@@ -116,6 +116,19 @@ def test_obstacle_shapes():
     z, nx, ny, nz = _surface(slope, 3.0, -1.0)
     assert z == pytest.approx(-0.04) and (nx, ny, nz) == pytest.approx((0.0, -0.04 / math.hypot(1, .04),
                                                                         1 / math.hypot(1, .04)))
+    # enveloped over 0.35 m: the shape's mean over the contact length (quadrature of the point shape), its slope
+    env = R.ObstacleRoad("bump", h, L, x0, envelope=0.35)
+    for s in (-0.1, 0.05, 0.25, 0.4, 0.6):
+        u = np.linspace(x0 + s - 0.175, x0 + s + 0.175, 20001)
+        point = np.array([_surface(bump, ui, 0.9)[0] for ui in u])
+        assert _surface(env, x0 + s, 0.9)[0] == pytest.approx(np.trapezoid(point, u) / 0.35, abs=1e-8)
+        slope = (_surface(env, x0 + s + 1e-6, 0.9)[0] - _surface(env, x0 + s - 1e-6, 0.9)[0]) / 2e-6
+        zn = _surface(env, x0 + s, 0.9)
+        assert -zn[1] / zn[3] == pytest.approx(slope, abs=1e-6)
+    step_env = R.ObstacleRoad("step", 0.03, L, x0, envelope=0.35)
+    assert _surface(step_env, x0 + 5, 1.0)[0] == pytest.approx(0.03)
+    grid = R.envelope(np.array([[0.0], [0.0], [3.0], [0.0], [0.0]]), 0.1, 0.3)
+    assert grid[:, 0] == pytest.approx([0.0, 1.0, 1.0, 1.0, 0.0])
     crown = R.ObstacleRoad("crown", slope=0.02)
     assert _surface(crown, 0.0, 1.0)[0] == pytest.approx(-0.02) == _surface(crown, 0.0, -1.0)[0]
     assert _surface(crown, 0.0, 1.0)[2] > 0 > _surface(crown, 0.0, -1.0)[2]
@@ -176,7 +189,8 @@ def test_bump_onset_at_each_axle():
     foot gives ~400 N per ms, the suspension's own motion ~20 N)."""
     v, x0 = 20 * MPH, 20.0
     sc = resolve({}, ["maneuver.kind='straight'", "maneuver.speed_mph=20", "maneuver.duration_s=3.2",
-                      "road.kind='obstacle'", f"road.position_m={x0}", "road.length_m=0.5", "output.trace_hz=1000"])
+                      "road.kind='obstacle'", f"road.position_m={x0}", "road.length_m=0.5", "output.trace_hz=1000",
+                      "road.envelope_m=0"])
     res = simulate(sc, progress=False)
     tr = res.trace.to_pandas()
     t = tr["time_s"].to_numpy()

@@ -16,7 +16,7 @@ reference line's geometry and the modifiers; `pycrg` installs from a wheel here 
 """
 import numpy as np
 
-from .road import GridRoad
+from .road import GridRoad, envelope as envelope_filter
 
 MAX_NODES = 20_000_000     # samples of the gridded surface (160 MB): a larger file asks for a coarser grid
 
@@ -25,8 +25,9 @@ class CrgError(ValueError):
     """A CRG file that cannot be read or used; the message says why."""
 
 
-def read_crg(path):
-    """The GridRoad of OpenCRG file `path` (module doc)."""
+def read_crg(path, envelope=0.0):
+    """The GridRoad of OpenCRG file `path` (module doc), averaged along x over the tire's contact length
+    `envelope` (m; vehicle/road.py envelope; 0: as sampled)."""
     try:
         import pycrg
     except ImportError:
@@ -54,4 +55,4 @@ def read_crg(path):
         z = np.asarray(surface.xy_to_z_many(X.ravel(), Y.ravel()), np.float64).reshape(nx, ny)
     if not np.all(np.isfinite(z)):
         raise CrgError("the surface evaluates to non-finite heights inside its bounding box")
-    return GridRoad(x0, du, y0, dv, z)
+    return GridRoad(x0, du, y0, dv, envelope_filter(z, du, envelope))

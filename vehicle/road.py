@@ -16,7 +16,10 @@ Kinds (the ground frame: x forward along the start heading, y left; the steer ax
                   bump      z = h (1 - cos(2 pi s/L))/2 for 0 <= s = x - x0 <= L (a haversine of height h, length L)
                   pothole   the same with -h (h = its depth)
                   step      z = h (1 - cos(pi s/L))/2 over 0 <= s <= L, then h (a ramp up, or down for h < 0)
-                  on both tracks, or only on the left (y >= 0) or right (y < 0) half of the road;
+                  on both tracks, or only on the left (y >= 0) or right (y < 0) half of the road; optionally
+                  enveloped: the height is the shape's mean over the tire's contact length l_c centred under the
+                  wheel, (P(s + l_c/2) - P(s - l_c/2)) / l_c with P the shape's integral (closed forms), and the
+                  slope its exact derivative;
                   cross_slope  z = g y (g = slope_pct / 100: + = left side higher, the right side down)
                   crown        z = -g |y| (both halves fall from the centre line at g; a roof shape)
 """
@@ -30,8 +33,8 @@ SHAPES = ("bump", "pothole", "step", "cross_slope", "crown")
 SIDES = ("both", "left", "right")
 # GridRoad vector: kind, x0, dx, nx, y0, dy, ny, then z[i * ny + j]
 GRID_HEADER = 7
-# ObstacleRoad vector: kind, shape index, height, length, x0, side index, slope
-OBSTACLE_N = 7
+# ObstacleRoad vector: kind, shape index, height, length, x0, side index, slope, envelope
+OBSTACLE_N = 8
 CROWN_WHEEL_Y = 0.95    # m, the wheel paths' distance from the centre line (road_profiles.TRACK_SPACING / 2)
 
 
@@ -77,13 +80,15 @@ class GridRoad:
 @dataclass(frozen=True)
 class ObstacleRoad:
     """One analytic shape (SHAPES) on the flat road: height h (m; a pothole's depth), length L (m) from x0 (m),
-    on `side` (SIDES); slope (-, rise over run) for cross_slope and crown."""
+    on `side` (SIDES); slope (-, rise over run) for cross_slope and crown; envelope (m): the tire's contact
+    length over which a bump, pothole or step is averaged (0: a point contact)."""
     shape: str
     height: float = 0.0
     length: float = 1.0
     x0: float = 0.0
     side: str = "both"
     slope: float = 0.0
+    envelope: float = 0.0
 
     def __post_init__(self):
         if self.shape not in SHAPES:
@@ -92,10 +97,12 @@ class ObstacleRoad:
             raise ValueError(f"road side {self.side!r} is not known: valid sides are {list(SIDES)}")
         if not self.length > 0.0:
             raise ValueError(f"road length {self.length!r} must be > 0")
+        if not self.envelope >= 0.0:
+            raise ValueError(f"road envelope {self.envelope!r} must be >= 0")
 
     def vector(self):
         return [OBSTACLE, SHAPES.index(self.shape), self.height, self.length, self.x0, SIDES.index(self.side),
-                self.slope]
+                self.slope, self.envelope]
 
     def start_pose(self):
         """Rolled onto a cross slope (atan g about the x axis through the steer axle's ground point: the plane
@@ -144,8 +151,25 @@ def _grid(road, x, y):
 
 
 @nb.njit(inline="always")
+def _profile(shape, h, L, u):
+    """(height p(u), its integral P(u) from the foot) of a bump/pothole/step at distance u past its start."""
+    if u <= 0.0:
+        return 0.0, 0.0
+    if shape == 2:                                # step: a half-cosine ramp, then h
+        w = np.pi / L
+        if u >= L:
+            return h, 0.5 * h * L + h * (u - L)
+        return 0.5 * h * (1.0 - np.cos(w * u)), 0.5 * h * (u - np.sin(w * u) / w)
+    a = h if shape == 0 else -h                   # bump, pothole: a full cosine period
+    w = 2.0 * np.pi / L
+    if u >= L:
+        return 0.0, 0.5 * a * L
+    return 0.5 * a * (1.0 - np.cos(w * u)), 0.5 * a * (u - np.sin(w * u) / w)
+
+
+@nb.njit(inline="always")
 def _obstacle(road, x, y):
-    shape, h, L, x0, side, g = int(road[1]), road[2], road[3], road[4], int(road[5]), road[6]
+    shape, h, L, x0, side, g, env = int(road[1]), road[2], road[3], road[4], int(road[5]), road[6], road[7]
     if shape == 3:                                # cross_slope
         n = np.sqrt(1.0 + g * g)
         return g * y, 0.0, -g / n, 1.0 / n
@@ -156,21 +180,18 @@ def _obstacle(road, x, y):
     if (side == 1 and y < 0.0) or (side == 2 and y >= 0.0):
         return 0.0, 0.0, 0.0, 1.0
     s = x - x0
-    if s <= 0.0:
-        return 0.0, 0.0, 0.0, 1.0
-    if shape == 2:                                # step
-        if s >= L:
-            return h, 0.0, 0.0, 1.0
-        w = np.pi / L
-        z = 0.5 * h * (1.0 - np.cos(w * s))
-        zx = 0.5 * h * w * np.sin(w * s)
-    else:                                         # bump, pothole
-        if s >= L:
-            return 0.0, 0.0, 0.0, 1.0
-        a = h if shape == 0 else -h
-        w = 2.0 * np.pi / L
-        z = 0.5 * a * (1.0 - np.cos(w * s))
-        zx = 0.5 * a * w * np.sin(w * s)
+    if env > 0.0:                                 # the profile's mean over the contact length, and its slope
+        e = 0.5 * env
+        p1, c1 = _profile(shape, h, L, s + e)
+        p0, c0 = _profile(shape, h, L, s - e)
+        z = (c1 - c0) / env
+        zx = (p1 - p0) / env
+    else:
+        z = _profile(shape, h, L, s)[0]
+        zx = 0.0
+        if 0.0 < s < L:
+            w = (np.pi if shape == 2 else 2.0 * np.pi) / L
+            zx = 0.5 * (h if shape != 1 else -h) * w * np.sin(w * s)
     n = np.sqrt(1.0 + zx * zx)
     return z, -zx / n, 0.0, 1.0 / n
 
@@ -187,6 +208,18 @@ def surface(road, x, y):
 
 
 TRACK_CSV_DX = 0.05     # m, spacing of `tracks`
+
+
+def envelope(z, dx, length):
+    """Heights z (m, along axis 0 every dx m) averaged over `length` m centred on each node (a moving average of
+    the nearest odd number of nodes, the ends held): the tire's enveloping of a gridded road (docs/roads.md)."""
+    k = int(round(length / dx)) // 2
+    if k == 0:
+        return np.asarray(z, np.float64)
+    z = np.asarray(z, np.float64)
+    padded = np.concatenate([np.repeat(z[:1], k, axis=0), z, np.repeat(z[-1:], k, axis=0)])
+    c = np.concatenate([np.zeros((1,) + z.shape[1:]), np.cumsum(padded, axis=0)])
+    return (c[2 * k + 1:] - c[:-2 * k - 1]) / (2 * k + 1)
 
 
 def tracks(road, length, dx=TRACK_CSV_DX, track_y=CROWN_WHEEL_Y):

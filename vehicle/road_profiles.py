@@ -30,7 +30,7 @@ numpy's global random state (no seed), sums the harmonics in a Python loop (O(N^
 import numpy as np
 from scipy.special import k1
 
-from .road import GridRoad
+from .road import GridRoad, envelope as envelope_filter
 
 N0 = 0.1                    # cycles/m, reference spatial frequency
 WAVINESS = 2.0              # w, the exponent of the displacement PSD
@@ -86,8 +86,9 @@ def profile(iso_class, length, seed, tracks="coherent", dx=DX, separation=TRACK_
     return np.arange(n_pts) * dx, z_l, z_r
 
 
-def road(iso_class, length, seed, tracks="coherent", dx=DX, separation=TRACK_SPACING):
-    """GridRoad of an ISO 8608 profile: `length` m from START_X, faded in and out over FADE_M (module doc).
+def road(iso_class, length, seed, tracks="coherent", dx=DX, separation=TRACK_SPACING, envelope=0.0):
+    """GridRoad of an ISO 8608 profile: `length` m from START_X, faded in and out over FADE_M (module doc),
+    averaged over the tire's contact length `envelope` (m; vehicle/road.py envelope; 0: the point contact).
     The grid's rows are the right and left wheel paths at y = -/+ 0.5 m, held beyond (every tire of the vehicle
     runs at |y| >= 0.75 m: each sees its own track's profile); identical tracks: one row."""
     x, z_l, z_r = profile(iso_class, length, seed, tracks, dx, separation)
@@ -96,7 +97,7 @@ def road(iso_class, length, seed, tracks="coherent", dx=DX, separation=TRACK_SPA
         ramp = edge < FADE_M
         fade[ramp] *= 0.5 * (1.0 - np.cos(np.pi * edge[ramp] / FADE_M))
     z = (z_l * fade)[:, None] if tracks == "identical" else np.column_stack([z_r * fade, z_l * fade])
-    return GridRoad(START_X, dx, -0.5, 1.0, z)
+    return GridRoad(START_X, dx, -0.5, 1.0, envelope_filter(z, dx, envelope))
 
 
 def measured_psd(z, dx, segment_m=200.0):
