@@ -31,7 +31,8 @@ from .scenario import ScenarioError, parse_override, scenario_parameters
 from .store import check_out_dir, commit_run
 
 # command name -> module of maneuvers/studies/ (in the order `semiroll study all` runs them)
-STUDIES = {"roll-budget": "roll_budget", "ninedof": "ninedof", "ch6": "ch6", "sensitivity": "sensitivity"}
+STUDIES = {"roll-budget": "roll_budget", "ninedof": "ninedof", "ch6": "ch6", "sensitivity": "sensitivity",
+           "ride": "ride"}
 
 
 class StudyError(ValueError):

@@ -80,4 +80,12 @@ CLAIMS = (
           "the reductions at TruckSim's default against those over the measured band", why=AUX),
     Claim("sens.flow_capacity", "sensitivity", "§4.3 (Fig. 4-15 missing)",
           "how the reductions move with the leveling valves' flow capacity", why=VALVES),
+    Claim("ride.dynamic_load_sharing", "ride", "abstract; §6.3 (not simulated on rough roads in the seed)",
+          "balanced gives 'a better dynamic load sharing' among the axles",
+          why="the seed infers it from lane-change pressures; ours: ISO 8608 roads, the drive tandem's share"),
+    Claim("ride.equal_front_rear_pressure", "ride", "abstract; §6.3, Fig. 6-11",
+          "balanced 'better equalizes the front and rear drive axle air pressures'",
+          why="depends on the pipe lengths between the axles, which the seed does not print (assumed here)"),
+    Claim("ride.pitch_control", "ride", "abstract; §6.3", "balanced gives better 'pitch control'",
+          why="pitch couples to the pneumatics only through the front/rear pressure split"),
 )
