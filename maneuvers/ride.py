@@ -74,10 +74,13 @@ def tire_force_measures(f):
 
 
 def load_sharing(front, rear):
-    """(LSC of the front axle, std of its instantaneous share) of a two-axle group's force records (N)."""
+    """(LSC of the front axle, std of its instantaneous share) of a two-axle group's force records (N); the share
+    over the samples where the group carries load (all its wheels off the ground: no share)."""
     front, rear = np.asarray(front, np.float64), np.asarray(rear, np.float64)
-    lsc = 2.0 * float(np.mean(front)) / float(np.mean(front + rear))
-    return lsc, float(np.std(2.0 * front / (front + rear)))
+    total = front + rear
+    lsc = 2.0 * float(np.mean(front)) / float(np.mean(total))
+    loaded = total > 0.0
+    return lsc, float(np.std(2.0 * front[loaded] / total[loaded]))
 
 
 def running_dlc(f, every):
