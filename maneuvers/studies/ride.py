@@ -149,7 +149,7 @@ def _figures(study, rows, iso, res_iso):
     for c, colour in (("B", "tab:blue"), ("C", "tab:orange")):
         _, z_l, _ = P.profile(c, length, 1, "coherent")
         n, g = P.measured_psd(z_l, P.DX, segment_m=min(200.0, length / 4))
-        sel = n > 0
+        sel = (n >= P.BAND[0]) & (n <= P.BAND[1])      # the generated band (nothing outside it)
         ax.loglog(n[sel], g[sel], color=colour, lw=0.8, label=f"class {c}: generated, left track")
         ax.fill_between(n_line, P.psd(c, n_line) / P.CLASS_FACTOR, P.psd(c, n_line) * P.CLASS_FACTOR,
                         color=colour, alpha=0.2, label=f"class {c}: ISO 8608 limits")
@@ -173,7 +173,8 @@ def _figures(study, rows, iso, res_iso):
         win = tr["time_s"] >= 3.0
         for axis, (col, label) in zip(axes.flat, channels):
             fr, g = welch(tr[col][win].to_numpy(np.float64), fs=rate, nperseg=min(1024, int(win.sum())))
-            axis.semilogy(fr[1:], g[1:], label=f["vehicle.tractor_suspension"].upper())
+            shown = (fr > 0) & (fr <= 25.0)
+            axis.semilogy(fr[shown], g[shown], label=f["vehicle.tractor_suspension"].upper())
             axis.set(xlabel="Hz", ylabel=label, xlim=(0, 25))
     for axis in axes.flat:
         axis.legend(fontsize=8)
