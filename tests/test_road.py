@@ -291,17 +291,24 @@ def test_crg_error_names_the_field(tmp_path):
 
 def test_road_command_writes_both_tracks(tmp_path):
     """`semiroll road`: x every 0.05 m from 0, the left and right tracks' heights from the tire's kernel (a bump
-    on the left track only: its crest on the left, nothing on the right); bad --length exits 2 naming it."""
+    on the left track only, point contact: its crest on the left, nothing on the right); enveloped over 0.35 m the
+    crest is the bump's mean over that length; bad --length exits 2 naming it."""
     from semiroll.cli import main
     out = tmp_path / "road.csv"
     assert main(["road", "--set", "road.kind='obstacle'", "--set", "road.tracks='left'", "--set",
-                 "road.position_m=10", "--set", "road.length_m=0.5", "--length", "20", "--out", str(out)]) == 0
+                 "road.position_m=10", "--set", "road.length_m=0.5", "--set", "road.envelope_m=0", "--length", "20",
+                 "--out", str(out)]) == 0
     data = np.loadtxt(out, delimiter=",", skiprows=1)
     assert out.read_text().splitlines()[0] == "x_m,z_left_m,z_right_m"
     assert data.shape == (401, 3) and np.allclose(np.diff(data[:, 0]), 0.05)
     crest = int(np.argmax(data[:, 1]))
     assert data[crest, 0] == pytest.approx(10.25) and data[crest, 1] == pytest.approx(0.0762)
     assert np.all(data[:, 2] == 0.0)
+    assert main(["road", "--set", "road.kind='obstacle'", "--set", "road.position_m=10", "--set", "road.length_m=0.5",
+                 "--length", "20", "--out", str(out)]) == 0
+    crest = np.loadtxt(out, delimiter=",", skiprows=1)[:, 1].max()
+    a = np.pi * 0.35 / 0.5          # the mean of h (1 + cos(2 pi u / L)) / 2 over |u| <= l_c / 2: h (1 + sin a / a) / 2
+    assert crest == pytest.approx(0.0762 * 0.5 * (1 + np.sin(a) / a), rel=1e-9)
     assert main(["road", "--length", "0", "--out", str(out)]) == 2
 
 

@@ -42,7 +42,8 @@ def wheel_venv(tmp_path_factory):
     with zipfile.ZipFile(wheels[0]) as z:          # the package data, and the sources as they are, no more
         names = {n for n in z.namelist() if not n.startswith("semiroll-")}
     folders = {"semiroll": "semiroll", "pneumatics": "semiroll/pneumatics", "vehicle": "semiroll/vehicle",
-               "maneuvers": "semiroll/maneuvers", "viz": "semiroll/viz", "mjcf": "semiroll/mjcf",
+               "maneuvers": "semiroll/maneuvers", "maneuvers/studies": "semiroll/maneuvers/studies",
+               "viz": "semiroll/viz", "mjcf": "semiroll/mjcf",
                "parameters": "semiroll/parameters", "scenarios": "semiroll/scenarios"}
     expected = {f"{dest}/{f.name}" for src_dir, dest in folders.items() for f in (ROOT / src_dir).iterdir()
                 if f.suffix in (".py", ".toml", ".xml") and f.is_file()}
