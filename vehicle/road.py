@@ -33,8 +33,7 @@ SHAPES = ("bump", "pothole", "step", "cross_slope", "crown")
 SIDES = ("both", "left", "right")
 # GridRoad vector: kind, x0, dx, nx, y0, dy, ny, then z[i * ny + j]
 GRID_HEADER = 7
-# ObstacleRoad vector: kind, shape index, height, length, x0, side index, slope, envelope
-OBSTACLE_N = 8
+# ObstacleRoad vector: kind, shape index, height, length, x0, side index, slope, envelope (8 entries)
 CROWN_WHEEL_Y = 0.95    # m, the wheel paths' distance from the centre line (road_profiles.TRACK_SPACING / 2)
 
 

@@ -112,8 +112,11 @@ def run(study):
     rows += [_row(study, "bump", p, f, st, sm, "bump") for (p, st, sm), f in zip(res_bump, bump)]
     columns = list(dict.fromkeys(k for r in rows for k in r))
     study.write_csv("ride.csv", rows, columns)
-    rand = lambda r: r["road"] != "bump"          # noqa: E731
-    is_bump = lambda r: r["road"] == "bump"       # noqa: E731
+    def rand(r):
+        return r["road"] != "bump"
+
+    def is_bump(r):
+        return r["road"] == "bump"
     claims = {
         "ride.dynamic_load_sharing": _claim(_change(rows, "share_std_tractor", rand), "%",
                                             "drive tandem's dynamic load sharing (std of the front axle's "
