@@ -29,7 +29,7 @@ FILES = ("ride.csv", "claims.json", "road_psd.png", "response_psd.png", "dlc_bar
 PAIRS = ("oe", "balanced")
 AXLES = ("tractor_a0", "tractor_a1", "tractor_a2", "trailer_a1", "trailer_a2")
 SIDES = ("left", "right")
-RUN_S = 40.0            # s per random-road run (full study); the window starts at 2-3 s
+RUN_S = 30.0            # s per random-road run (full study); the window starts at 2-3 s
 QUICK_RUN_S = 8.0
 
 
