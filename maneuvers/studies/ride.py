@@ -30,7 +30,8 @@ PAIRS = ("oe", "balanced")
 AXLES = ("tractor_a0", "tractor_a1", "tractor_a2", "trailer_a1", "trailer_a2")
 SIDES = ("left", "right")
 RUN_S = 30.0            # s per random-road run (full study); the window starts at 2-3 s
-QUICK_RUN_S = 8.0
+QUICK_RUN_S = 5.0
+QUICK_BUMP_S = 4.5      # s: the rear axle meets the bump at 3.7 s
 
 
 def _points(quick):
@@ -40,7 +41,8 @@ def _points(quick):
     else:
         iso = [{"maneuver.duration_s": RUN_S, "road.iso_class": c, "maneuver.speed_mph": v, "vehicle.load": load}
                for load in ("empty", "full") for c in ("B", "C") for v in (50.0, 65.0)]
-    bump = [{"vehicle.load": load} for load in (("full",) if quick else ("empty", "full"))]
+    bump = [{"vehicle.load": "full", "maneuver.duration_s": QUICK_BUMP_S}] if quick else \
+        [{"vehicle.load": load} for load in ("empty", "full")]
 
     def paired(points):
         return [{**p, "vehicle.tractor_suspension": s, "vehicle.trailer_suspension": s} for p in points for s in PAIRS]
