@@ -32,7 +32,8 @@ from .store import check_out_dir, commit_run
 
 # command name -> module of maneuvers/studies/ (in the order `semiroll study all` runs them)
 STUDIES = {"roll-budget": "roll_budget", "ninedof": "ninedof", "ch6": "ch6", "sensitivity": "sensitivity",
-           "metrics": "metrics", "tank": "tank", "fmea": "fmea", "uneven-load": "uneven_load"}
+           "metrics": "metrics", "tank": "tank", "fmea": "fmea", "uneven-load": "uneven_load",
+           "ride": "ride"}
 
 
 class StudyError(ValueError):

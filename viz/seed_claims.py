@@ -135,4 +135,12 @@ CLAIMS = (
     Claim("ch8.uneven_roll_rate_constant", "uneven-load", "§8.3.1, Fig. 8-5(b)",
           "'the roll rate for the OE suspension is nearly constant over all load conditions'",
           why="the peak roll rate is set by the turn-in, the same for every offset; " + VALVES),
+    Claim("ride.dynamic_load_sharing", "ride", "abstract; §6.3 (not simulated on rough roads in the seed)",
+          "balanced gives 'a better dynamic load sharing' among the axles",
+          why="the seed infers it from lane-change pressures; ours: ISO 8608 roads, the drive tandem's share"),
+    Claim("ride.equal_front_rear_pressure", "ride", "abstract; §6.3, Fig. 6-11",
+          "balanced 'better equalizes the front and rear drive axle air pressures'",
+          why="depends on the pipe lengths between the axles, which the seed does not print (assumed here)"),
+    Claim("ride.pitch_control", "ride", "abstract; §6.3", "balanced gives better 'pitch control'",
+          why="pitch couples to the pneumatics only through the front/rear pressure split"),
 )
