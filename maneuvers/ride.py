@@ -31,13 +31,15 @@ F3, F4, Q4 = 12.5, 12.5, 0.63
 F5, Q5, F6, Q6 = 2.37, 0.91, 3.35, 0.91
 
 
-def ride_points(vehicle):
+def ride_points(vehicle, tire_radius):
     """{point: (unit, (x, y, z) in the unit body's frame, m)} of the channels' RIDE_POINTS: the driver's seat on
     the tractor frame, and the trailer floor on the centre line midway between its axles (the trailer body's
-    frame has its origin at the kingpin)."""
+    frame has its origin at the kingpin); a tank trailer's floor is its shell's bottom, tank_bottom_above_axle
+    over the axles (at the tires' radius, m)."""
     r = vehicle.trailer
+    floor = r.body.floor_z if r.tank is None else tire_radius + r.tank.tank_bottom_above_axle
     return {"driver_seat": ("tractor", DRIVER_SEAT),
-            "trailer_floor": ("trailer", (-0.5 * (r.axle_x[0] + r.axle_x[1]), 0.0, r.body.floor_z - r.kingpin_z))}
+            "trailer_floor": ("trailer", (-0.5 * (r.axle_x[0] + r.axle_x[1]), 0.0, floor - r.kingpin_z))}
 
 
 def wk(f):

@@ -102,7 +102,7 @@ def simulate(sc, progress=True):
     at = {c.name: i for i, c in enumerate(channels)}
     units = {"tractor": sim.topology.tractor_body, "trailer": sim.topology.trailer_body}
     yaw_q = sim.topology.fifth_wheel_yaw_qpos
-    points = ride.ride_points(sim.vehicle)
+    points = ride.ride_points(sim.vehicle, sim.parameters.tire.radius)
     point_vz = np.zeros((n_samples + 1, len(CH.RIDE_POINTS)))      # vertical velocity of each ride point, m/s
     # tire loads (per wheel) -> per axle side (the tire_load channels); per unit side from those
     fz_ch = CH.select(channels, "tire_load")

@@ -24,6 +24,9 @@ LABEL = {"oe": "OE", "balanced": "BA"}
 LOADS = ("empty", "half", "full")
 UNITS_ = ("tractor", "trailer")
 DEG = math.pi / 180.0
+# studies whose wall times are budgeted together (issues 10, 11, 12)
+TIME_GROUPS = {"Chapter 5 + 6 + sensitivity": ("ninedof", "ch6", "sensitivity"),
+               "Chapters 7-8 + metrics": ("fmea", "uneven-load", "tank", "metrics"), "Ride": ("ride",)}
 WIDE = 24               # a CSV wider than this is shown without its raw OE/BA columns
 # the parameters that decide the BA-vs-OE answer, shown with their sources and bands
 KEY_PARAMETERS = (("steer_suspension", "aux_roll_stiffness_nm_per_rad"),
@@ -212,9 +215,10 @@ def write_report(studies_dir, out):
     lines += ["## Studies", "", table(["study", "title", "wall time (s)", "--set", "headline"],
                                       [[n, s[0].get("title"), s[0].get("wall_s"), " ".join(s[0].get("overrides", []))
                                         or "–", s[0].get("headline", "–")] for n, s in ran.items()])]
-    timed = [s[0]["wall_s"] for n, s in ran.items() if n in ("ninedof", "ch6", "sensitivity")]
-    if timed:
-        lines += ["", f"Chapter 5 + 6 + sensitivity wall time: {sum(timed):.0f} s."]
+    for group, names in TIME_GROUPS.items():
+        timed = [ran[n][0]["wall_s"] for n in names if n in ran]
+        if timed:
+            lines += ["", f"{group} wall time: {sum(timed):.0f} s ({len(timed)} of {len(names)} studies)."]
     lines += _in_short(studies_dir, studies)
     params = next((s[2] for s in ran.values() if s[2]), {})
     if params:
