@@ -319,7 +319,7 @@ def _claims(lc_rows, sc_rows, detail, loads, sc_speed):
         "value": lc_mean, "unit": "% (BA/BA vs OE/OE, mean of tractor and trailer)",
         "text": (f"lane change {COMPARE_MPH:g} mph, full load, peak-to-peak roll BA/BA vs OE/OE: 0.15-g path "
                  f"{_fmt_pct(lc)} (the comparison); 0.4-Hz full-lane path {_fmt_pct(lc_iso)}; seed about "
-                 f"{SEED_LC_P2P_PCT:g} % (holds: the 0.15-g mean within +-{ABOUT:.0%} of it)"),
+                 f"{SEED_LC_P2P_PCT:g} % (criterion: the 0.15-g mean within +-{ABOUT:.0%} of it)"),
         "holds": _about(lc_mean, SEED_LC_P2P_PCT)}
 
     pk = _reduction(sc_rows, "peak_roll_deg", "full", sc_speed)
@@ -328,7 +328,7 @@ def _claims(lc_rows, sc_rows, detail, loads, sc_speed):
     c["ch6.sc_peak"] = {
         "value": best, "unit": "% (BA/BA vs OE/OE, the larger reduction of the two units)",
         "text": (f"steady cornering {sc_speed:g} mph, full load, maximum roll BA/BA vs OE/OE {_fmt_pct(pk)}; "
-                 f"steady roll {_fmt_pct(st)}; seed: as much as {SEED_SC_PEAK_PCT:g} % (holds: the larger "
+                 f"steady roll {_fmt_pct(st)}; seed: as much as {SEED_SC_PEAK_PCT:g} % (criterion: the larger "
                  f"reduction within +-{ABOUT:.0%} of it)"),
         "holds": _about(best, SEED_SC_PEAK_PCT)}
 
@@ -354,7 +354,7 @@ def _claims(lc_rows, sc_rows, detail, loads, sc_speed):
     c["ch6.empty_little_effect"] = {
         "value": e, "unit": "% (cornering peak roll BA/BA vs OE/OE, empty trailer, mean of both units)",
         "text": (f"cornering peak roll BA/BA vs OE/OE: empty {_fmt_pct(pk_empty)} against full {_fmt_pct(pk)}; "
-                 f"lane-change p2p empty {_fmt_pct(lc_empty)} against full {_fmt_pct(lc)} (holds: the empty "
+                 f"lane-change p2p empty {_fmt_pct(lc_empty)} against full {_fmt_pct(lc)} (criterion: the empty "
                  f"reduction below {LITTLE:g} x the full-load one)"),
         "holds": None if e is None or f is None else abs(e) < LITTLE * abs(f)}
 
@@ -387,7 +387,7 @@ def _claims(lc_rows, sc_rows, detail, loads, sc_speed):
             "value": dba, "unit": "kPa (trailer jounce minus rebound side, steady part, BA/BA full load)",
             "text": (f"steady cornering {sc_speed:g} mph full load, trailer side-to-side airspring pressure "
                      f"difference (jounce - rebound, mean over the axles and the last 20 % of the run): BA/BA "
-                     f"{dba:.1f} kPa, OE/OE {doe:.1f} kPa (holds: BA at least {CONSIDERABLY:g} x OE)"),
+                     f"{dba:.1f} kPa, OE/OE {doe:.1f} kPa (criterion: BA at least {CONSIDERABLY:g} x OE)"),
             "holds": abs(dba) >= CONSIDERABLY * abs(doe)}
     else:
         c["ch6.side_pressure_difference"] = _undecided("kPa", "a full-load cornering run did not finish")
@@ -407,7 +407,7 @@ def _claims(lc_rows, sc_rows, detail, loads, sc_speed):
                          f"{u} BA/BA {fr[u, 'BA']:.2f} | {rms[u, 'BA']:.2f} kPa, OE/OE {fr[u, 'OE']:.2f} | "
                          f"{rms[u, 'OE']:.2f} kPa" for u in UNITS)
                      + f"; the trailer's static pressure {static:.0f} kPa gauge: BA's front and rear are equal, and "
-                     "so are OE's: in both layouts each side's front and rear airsprings are joined by pipe (holds: "
+                     "so are OE's: in both layouts each side's front and rear airsprings are joined by pipe (criterion: "
                      f"the trailer's OE difference at least {CONSIDERABLY:g} x BA's and above {MATERIAL:.0%} of the "
                      "static pressure, i.e. OE 'considerably more disorganized')"),
             "holds": bool(holds)}
@@ -418,7 +418,7 @@ def _claims(lc_rows, sc_rows, detail, loads, sc_speed):
             "text": (f"lane change {COMPARE_MPH:g} mph full load, work of the airsprings' air on the body's roll over "
                      "the loop, W = -oint M_air dphi_s (> 0: the air pushes the body back; sense in axes phi_s "
                      "(x) vs M_air (y), where W > 0 is counter-clockwise): " + "; ".join(parts)
-                     + "; seed: BA positive (clockwise in its axes), OE negative (holds: the signs of W)"),
+                     + "; seed: BA positive (clockwise in its axes), OE negative (criterion: the signs of W)"),
             "holds": all(lba["units"][u]["work_j"] > 0 > loe["units"][u]["work_j"] for u in UNITS)}
     else:
         c["ch6.front_rear_equal"] = _undecided("kPa", "a full-load lane-change run did not finish")
@@ -432,7 +432,7 @@ def _claims(lc_rows, sc_rows, detail, loads, sc_speed):
         "value": min(ratios.values()) if ratios else None,
         "unit": "- (peak |valve flow| of a BA valve / that of the OE valve, the smallest of the cases)",
         "text": ("full load, peak |leveling-valve flow| BA/BA over OE/OE: " + "; ".join(
-            f"{m.replace('_', ' ')} {u} {r:.2f}" for (m, u), r in ratios.items()) + " (holds: every ratio > 1)"),
+            f"{m.replace('_', ' ')} {u} {r:.2f}" for (m, u), r in ratios.items()) + " (criterion: every ratio > 1)"),
         "holds": all(r > 1 for r in ratios.values()) if len(ratios) == 4 else None}
     return c
 

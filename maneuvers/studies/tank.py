@@ -163,21 +163,21 @@ def _claims(rows, fills):
         "value": float(np.mean(trailer)) if None not in trailer else None,
         "unit": "% (peak trailer roll, BA/BA vs OE/OE, mean over the fills)",
         "text": (f"peak roll BA/BA vs OE/OE in 0.14-g cornering, {per_fill(roll)}; seed: 14 to 19 % less over 30-90 % "
-                 f"(holds: every fill's trailer reduction within {band[0]:g} to {band[1]:g} %, the seed's band "
+                 f"(criterion: every fill's trailer reduction within {band[0]:g} to {band[1]:g} %, the seed's band "
                  f"+-{ABOUT:.0%})"),
         "holds": bool(all(band[0] <= x <= band[1] for x in trailer)) if complete else None}
     r60 = roll.get(0.6, {}).get("trailer")
     c["ch8.tank_60_roll"] = {
         "value": r60, "unit": "% (peak trailer roll at 60 % fill, BA/BA vs OE/OE)",
         "text": (f"60 % fill, 0.14 g: peak roll BA/BA vs OE/OE trailer {_pct(r60)}, tractor "
-                 f"{_pct(roll.get(0.6, {}).get('tractor'))}; seed {SEED_60_ROLL_PCT:g} % (holds within "
+                 f"{_pct(roll.get(0.6, {}).get('tractor'))}; seed {SEED_60_ROLL_PCT:g} % (criterion: within "
                  f"+-{ABOUT:.0%})"),
         "holds": _about(r60, SEED_60_ROLL_PCT)}
     q60 = rate.get(0.6, {}).get("trailer")
     c["ch8.tank_60_roll_rate"] = {
         "value": q60, "unit": f"% (peak trailer roll rate at 60 % fill, {RATE_WINDOW_S:g}-s mean, BA/BA vs OE/OE)",
         "text": (f"60 % fill, 0.14 g: peak roll rate BA/BA vs OE/OE trailer {_pct(q60)}, tractor "
-                 f"{_pct(rate.get(0.6, {}).get('tractor'))}; seed {SEED_60_RATE_PCT:g} % (holds within "
+                 f"{_pct(rate.get(0.6, {}).get('tractor'))}; seed {SEED_60_RATE_PCT:g} % (criterion: within "
                  f"+-{ABOUT:.0%})"),
         "holds": _about(q60, SEED_60_RATE_PCT)}
     grows, parts = True, []
@@ -190,7 +190,7 @@ def _claims(rows, fills):
         "value": oe[-1] - oe[0] if len(fills) > 1 and None not in oe else None,
         "unit": "deg (OE/OE peak trailer roll, highest fill minus lowest)",
         "text": (f"peak trailer roll over the fills {', '.join(f'{f:.0%}' for f in fills)}: {'; '.join(parts)}; "
-                 f"seed: roll and roll rate grow with the fill (holds: strictly growing for both plumbings)"),
+                 f"seed: roll and roll rate grow with the fill (criterion: strictly growing for both plumbings)"),
         "holds": bool(grows) if len(fills) > 1 else None}
     shift = {m: {f: _reduction(rows, f, f"max_{m}") for f in fills} for m in ("cg_y_m", "moment_arm_m",
                                                                                 "delta_inertia_kg_m2")}
@@ -206,7 +206,7 @@ def _claims(rows, fills):
                  + "; max lateral shift over the fills (m): " + "; ".join(
                      f"{LABEL[cfg]}/{LABEL[cfg]} " + ", ".join("n/a" if x is None else f"{x:.3f}" for x in v)
                      for cfg, v in lateral.items())
-                 + " (holds: BA smaller in all three at every fill, and the shift falling with the fill)"),
+                 + " (criterion: BA smaller in all three at every fill, and the shift falling with the fill)"),
         "holds": bool(smaller and falls) if len(fills) > 1 else None}
     return c
 
